@@ -1,6 +1,7 @@
 //! The time-step scan behind the default resolution (docs/model.md §4): for the report's
 //! baseline (single and two spans, v_r 0.1 to 1) and both TR06 cases, coupled and uncoupled,
-//! the worst relative peak error against a grid with ω·Δt ≤ 0.1, for several ω·Δt.
+//! the worst relative peak error of the exponential integrator against an independent
+//! reference, classical RK4 on a grid with ω·Δt ≤ 0.1, for several step controls.
 //! Cases above 1e-4 are listed. Run: `cargo run --release --example scan`.
 
 use maglev_design::physics::tr06::*;
@@ -8,7 +9,13 @@ use maglev_design::*;
 fn main() {
     let mut cases = vec![];
     for beam in [EmslandBeam::Concrete, EmslandBeam::Steel] {
-        cases.push((format!("{beam:?}"), tr06_system(beam).unwrap(), 400.0 / 3.6));
+        for kmh in [200.0, 400.0] {
+            cases.push((
+                format!("{beam:?} {kmh} km/h"),
+                tr06_system(beam).unwrap(),
+                kmh / 3.6,
+            ));
+        }
     }
     for layout in [Layout::SingleSpan, Layout::TwoSpan] {
         let g = Guideway::from_first_frequency(layout, 25.0, 4000.0, 5.0, 0.02, 5).unwrap();
@@ -22,31 +29,64 @@ fn main() {
             ));
         }
     }
-    for odt in [0.35, 0.4, 0.45, 0.5] {
+    let reference_grid = Resolution {
+        max_omega_dt: 0.1,
+        min_steps_per_span: 100,
+        integrator: Integrator::RungeKutta4,
+        ..Resolution::default()
+    };
+    let mut references = vec![];
+    for (_, sys, v) in &cases {
+        for coupling in [Coupling::Coupled, Coupling::Uncoupled] {
+            let a = Analysis::default()
+                .with_coupling(coupling)
+                .with_resolution(reference_grid);
+            references.push(steady_state(sys, *v, &a).unwrap().peaks);
+        }
+    }
+    let controls: Vec<(Integrator, f64, f64)> = std::env::args()
+        .nth(1)
+        .map(|s| {
+            s.split(',')
+                .map(|p| {
+                    let mut it = p.split(':').map(|x| x.parse::<f64>().unwrap());
+                    (
+                        Integrator::Exponential,
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_else(|| {
+            let mut c = vec![(Integrator::RungeKutta4, 0.45, 1.0)];
+            for odt in [0.3, 0.45, 0.6] {
+                for mode in [0.6, 1.0, 1.5] {
+                    c.push((Integrator::Exponential, odt, mode));
+                }
+            }
+            c
+        });
+    for (integrator, odt, mode) in controls {
         let mut worst: f64 = 0.0;
         let mut steps = vec![];
-        for (_name, sys, v) in &cases {
+        let mut k = 0;
+        for (name, sys, v) in &cases {
             for coupling in [Coupling::Coupled, Coupling::Uncoupled] {
-                let a = Analysis::default().with_coupling(coupling);
-                let reference = steady_state(
-                    sys,
-                    *v,
-                    &a.clone().with_resolution(Resolution {
-                        max_omega_dt: 0.1,
-                        min_steps_per_span: 100,
-                        steps_per_unit: None,
-                    }),
-                )
-                .unwrap();
+                let q = &references[k];
+                k += 1;
                 let res = Resolution {
                     max_omega_dt: odt,
-                    min_steps_per_span: 20,
-                    steps_per_unit: None,
+                    max_mode_omega_dt: mode,
+                    integrator,
+                    ..Resolution::default()
                 };
-                let s = steady_state(sys, *v, &a.with_resolution(res)).unwrap();
+                let a = Analysis::default()
+                    .with_coupling(coupling)
+                    .with_resolution(res);
+                let s = steady_state(sys, *v, &a).unwrap();
                 let r = |a: f64, b: f64| ((a - b) / b).abs();
                 let p = &s.peaks;
-                let q = &reference.peaks;
                 let e = [
                     r(p.midspan_deflection_max_m, q.midspan_deflection_max_m),
                     r(
@@ -62,12 +102,15 @@ fn main() {
                 ];
                 let m = e.iter().cloned().fold(0.0, f64::max);
                 if m > 1e-4 {
-                    println!("  {_name} {coupling:?} {:?}", e.map(|x| format!("{x:.1e}")));
+                    println!("  {name} {coupling:?} {:?}", e.map(|x| format!("{x:.1e}")));
                 }
                 worst = worst.max(m);
                 steps.push(s.steps_per_unit);
             }
         }
-        println!("odt {odt}: worst rel err {worst:.2e}; steps {:?}", steps);
+        println!(
+            "{integrator:?} max_omega_dt {odt} max_mode_omega_dt {mode}: worst rel err \
+             {worst:.2e}; steps {steps:?}"
+        );
     }
 }

@@ -17,11 +17,11 @@ pub mod physics;
 pub use error::{Error, Result};
 pub use physics::System;
 pub use physics::beam::{G_M_S2, Guideway, Layout};
-pub use physics::crossing::{ContactVelocity, Coupling, Resolution};
+pub use physics::crossing::{ContactVelocity, Coupling, Integrator, Resolution};
 pub use physics::irregularity::{Irregularity, SineIrregularity};
 pub use physics::response::{History, Peaks};
 pub use physics::steady::{
-    Analysis, FromRest, SteadyState, from_rest, march_to_steady, steady_state,
+    Analysis, FromRest, SteadyState, from_rest, march_to_steady, steady_state, time_steps,
 };
 pub use physics::vehicle::{Dimensionless, MovingForce, SprungMass, TwoStage, Vehicle};
 

@@ -87,7 +87,7 @@ fn agree(g: &Guideway, force: MovingForce, vr: f64) {
     let res = Resolution {
         max_omega_dt: 0.1,
         min_steps_per_span: 400,
-        steps_per_unit: None,
+        ..Resolution::default()
     };
     let num = steady_state(
         &sys,

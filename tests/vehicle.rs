@@ -185,8 +185,8 @@ fn epsilon_to_zero_makes_coupled_equal_uncoupled() {
 
 #[test]
 fn converges_in_time_step() {
-    // The default step (ω Δt ≤ 0.45 for the fastest rate) keeps the peaks within 1e-4 of a
-    // grid four times finer.
+    // The default step (exponential scheme: ω Δt ≤ 0.45 for the coupling and forcing rates,
+    // ω_N Δt ≤ 0.8 for the highest mode) keeps the peaks within 1e-4 of a grid four times finer.
     let cases = [
         (baseline(Layout::SingleSpan), 0.25),
         (baseline(Layout::SingleSpan), 0.5),
@@ -647,6 +647,143 @@ fn the_reports_march_reaches_the_direct_fixed_point() {
         assert!(units > 10 && units < 1000);
         for (x, y) in key_peaks(&march).iter().zip(key_peaks(&direct.peaks)) {
             assert!(rel(*x, y) < 1e-6, "march {x} vs direct {y}");
+        }
+    }
+}
+
+/// Cases for the integrator checks: the TR06 two-stage vehicle on both guideways, the report's
+/// baseline on two spans with a profile that steps at the joints, the sprung mass of Yang and
+/// Wu, and a pulsating moving force.
+fn integrator_cases() -> Vec<(&'static str, System, f64)> {
+    let d = Dimensionless {
+        frequency_ratio: 1.0,
+        ..Dimensionless::report_baseline()
+    };
+    let (g, veh) = d.realise(&reference_beam(Layout::TwoSpan)).unwrap();
+    let ym = g.report_reference_deflection_m(Vehicle::TwoStage(veh.clone()).weight_n());
+    let irr = SineIrregularity::from_depth_ratio(
+        0.05,
+        ym,
+        SineIrregularity::length_ratio_from_k(10.0, 1.0),
+    );
+    let stepped = System::new(g, Vehicle::TwoStage(veh)).with_irregularity(Arc::new(irr));
+    let stepped_v = stepped.guideway.speed_from_ratio(0.4);
+    let yang_wu = System::new(
+        Guideway::from_first_frequency(Layout::SingleSpan, 25.0, 2303.0, 4.6, 0.02, 5).unwrap(),
+        // Damped (ζ ≈ 0.05) so that the uncoupled crossing has a steady state too.
+        Vehicle::SprungMass(SprungMass {
+            mass_kg: 5750.0,
+            stiffness_n_per_m: 1595e3,
+            damping_ns_per_m: 9.6e3,
+        }),
+    );
+    let pulsating = System::new(
+        reference_beam(Layout::SingleSpan),
+        Vehicle::MovingForce(MovingForce {
+            force_n: 1e5,
+            pulsating_ratio: 0.2,
+            pulsating_frequency_rad_s: 40.0,
+        }),
+    );
+    let pulsating_v = pulsating.guideway.speed_from_ratio(0.5);
+    vec![
+        (
+            "TR06 concrete",
+            tr06_system(EmslandBeam::Concrete).unwrap(),
+            400.0 / 3.6,
+        ),
+        (
+            "TR06 steel",
+            tr06_system(EmslandBeam::Steel).unwrap(),
+            300.0 / 3.6,
+        ),
+        ("baseline, stepped profile", stepped, stepped_v),
+        ("sprung mass", yang_wu, 27.78),
+        ("pulsating force", pulsating, pulsating_v),
+    ]
+}
+
+#[test]
+fn exponential_and_runge_kutta_integrators_agree() {
+    // Two independent integrators on grids 8 times finer than the default. Both are of order
+    // 4 and within about 1e-4 at the default step, so each should be within about
+    // 1e-4 / 8^4 ≈ 2.4e-8 here; 5e-7 leaves a margin of 20 and still fails a scheme whose
+    // weights are wrong (order 2 or less: 1e-4 / 8^2 ≈ 1.6e-6).
+    for (name, sys, v) in integrator_cases() {
+        for coupling in [Coupling::Coupled, Coupling::Uncoupled] {
+            let run = |integrator: Integrator| {
+                let res = Resolution::default()
+                    .with_integrator(integrator)
+                    .refined(8.0);
+                steady_state(
+                    &sys,
+                    v,
+                    &Analysis::default()
+                        .with_coupling(coupling)
+                        .with_resolution(res),
+                )
+                .unwrap()
+            };
+            let (e, r) = (run(Integrator::Exponential), run(Integrator::RungeKutta4));
+            let d = state_distance(&sys, &e.entry_state, &r.entry_state);
+            assert!(
+                d < 5e-7,
+                "{name} {coupling:?}: entry states differ by {d:e}"
+            );
+            let (p, q) = (&e.peaks, &r.peaks);
+            let mut pairs = vec![
+                (p.midspan_deflection_max_m, q.midspan_deflection_max_m),
+                (p.deflection_max_m, q.deflection_max_m),
+                (p.contact_force_max_n, q.contact_force_max_n),
+                (p.contact_force_min_n, q.contact_force_min_n),
+            ];
+            if let (Some(a), Some(b)) = (p.secondary_acc_max_m_s2, q.secondary_acc_max_m_s2) {
+                pairs.push((a, b));
+            }
+            if let (Some(a), Some(b)) = (p.primary_acc_max_m_s2, q.primary_acc_max_m_s2) {
+                pairs.push((a, b));
+            }
+            for (a, b) in pairs {
+                assert!(rel(a, b) < 5e-7, "{name} {coupling:?}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn exponential_integrator_is_fourth_order() {
+    // The steady entry state on grids of N, 2N and 4N steps against 32N: halving the step
+    // must divide the error by about 2^4 = 16. The lower bound 9 (order 3.2) fails a scheme of
+    // order 2 or 3 (ratios 4, 8); the upper bound 64 (order 6) catches a reference that is no
+    // better than the grids it judges. Errors of different sign can cancel before the
+    // asymptotic regime, which puts single ratios above 16 (30 has been seen).
+    // The moving force has no vehicle state; tests/moving_force.rs holds it to the closed form.
+    let cases = integrator_cases();
+    for (name, sys, v) in cases.into_iter().filter(|c| c.0 != "pulsating force") {
+        let a = Analysis::default();
+        let base = time_steps(&sys, v, &a).unwrap();
+        let at = |steps: usize| {
+            let res = Resolution {
+                steps_per_unit: Some(steps),
+                ..Resolution::default()
+            };
+            steady_state(&sys, v, &a.clone().with_resolution(res))
+                .unwrap()
+                .entry_state
+        };
+        // Half the default step count: the errors are well above rounding there.
+        let n = (base / 4) * 2;
+        let reference = at(32 * n);
+        let errors: Vec<f64> = [n, 2 * n, 4 * n]
+            .iter()
+            .map(|&s| state_distance(&sys, &at(s), &reference))
+            .collect();
+        for w in errors.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!(
+                (9.0..64.0).contains(&ratio),
+                "{name}: error ratio {ratio} ({errors:?})"
+            );
         }
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod beam;
 pub mod crossing;
+pub mod expint;
 pub mod irregularity;
 pub mod moving_force;
 pub mod response;

@@ -386,38 +386,61 @@ fn summarise(
             }
         }
     }
-    // Around the best (station, sample): the spatial maximum at each sample, by Newton on
-    // ∂w/∂x = 0 with the analytic ψ', ψ'' (kept within one station spacing), then the
-    // largest of that envelope in time.
-    let lo = best_s.saturating_sub(2 * coarse);
-    let hi = (best_s + 2 * coarse + 1).min(total);
-    let xi_k = stations[best_k] / span;
-    let half = 1.0 / st as f64;
-    let envelope: Vec<f64> = (lo..hi)
-        .map(|s| {
-            let qs = &q[s * n..(s + 1) * n];
-            let shape_sum = |xi: f64| -> (f64, f64, f64) {
-                basis
-                    .modes
-                    .iter()
-                    .zip(qs)
-                    .fold((0.0, 0.0, 0.0), |acc, (m, qn)| {
-                        let (p, dp, ddp) = m.shape.eval(xi);
-                        let a = m.amplitude * qn;
-                        (acc.0 + a * p, acc.1 + a * dp, acc.2 + a * ddp)
-                    })
-            };
-            let mut xi = xi_k;
-            for _ in 0..6 {
-                let (_, d1, d2) = shape_sum(xi);
-                if d2 >= 0.0 {
-                    break;
-                }
-                xi = (xi - d1 / d2).clamp(xi_k - half, xi_k + half);
+    // From the best (station, sample): the spatial maximum E(t) = max_x w(x, t) at a sample,
+    // by Newton on ∂w/∂x = 0 with the analytic ψ', ψ'' (kept within the span), then a climb
+    // along the samples to the largest E and the quartic through E around it. The climb is
+    // needed because the spatial maximum moves with the load: E peaks away from the time at
+    // which the best station does, by more samples the finer the grid.
+    let span_of = (stations[best_k] / span).floor();
+    let envelope_at = |s: usize, xi0: f64| -> (f64, f64) {
+        let qs = &q[s * n..(s + 1) * n];
+        let shape_sum = |xi: f64| -> (f64, f64, f64) {
+            basis
+                .modes
+                .iter()
+                .zip(qs)
+                .fold((0.0, 0.0, 0.0), |acc, (m, qn)| {
+                    let (p, dp, ddp) = m.shape.eval(xi);
+                    let a = m.amplitude * qn;
+                    (acc.0 + a * p, acc.1 + a * dp, acc.2 + a * ddp)
+                })
+        };
+        let mut xi = xi0;
+        for _ in 0..8 {
+            let (_, d1, d2) = shape_sum(xi);
+            if d2 >= 0.0 {
+                break;
             }
-            shape_sum(xi).0.max(shape_sum(xi_k).0)
-        })
-        .collect();
+            let next = (xi - d1 / d2).clamp(span_of, span_of + 1.0);
+            let done = (next - xi).abs() < 1e-12;
+            xi = next;
+            if done {
+                break;
+            }
+        }
+        let (w, w0) = (shape_sum(xi).0, shape_sum(xi0).0);
+        if w >= w0 { (w, xi) } else { (w0, xi0) }
+    };
+    let (mut peak_s, (mut peak_e, mut peak_xi)) =
+        (best_s, envelope_at(best_s, stations[best_k] / span));
+    for dir in [1isize, -1] {
+        let (mut s, mut xi) = (peak_s, peak_xi);
+        loop {
+            let next = s as isize + dir;
+            if next < 0 || next as usize >= total {
+                break;
+            }
+            let (e, x) = envelope_at(next as usize, xi);
+            if e <= peak_e {
+                break;
+            }
+            (s, xi) = (next as usize, x);
+            (peak_s, peak_e, peak_xi) = (s, e, x);
+        }
+    }
+    let lo = peak_s.saturating_sub(2);
+    let hi = (peak_s + 3).min(total);
+    let envelope: Vec<f64> = (lo..hi).map(|s| envelope_at(s, peak_xi).0).collect();
     let deflection_max = refined_max(&t_all[lo..hi], &envelope)
         .0
         .max(m1)
