@@ -63,24 +63,28 @@ fn one_evaluation(c: &mut Criterion) {
     let mut g = c.benchmark_group("steady_state_tr06_400kmh");
     for beam in [EmslandBeam::Concrete, EmslandBeam::Steel] {
         let sys = tr06_system(beam).unwrap();
-        let fine = steady_state(
-            &sys,
-            v,
-            &a.clone()
-                .with_resolution(Resolution::default().refined(4.0)),
-        )
-        .unwrap();
-        let p = steady_state(&sys, v, &a).unwrap();
-        for (x, y) in key(&p.peaks).iter().zip(key(&fine.peaks)) {
-            assert!(rel(*x, y) < 1e-4, "{beam:?}: default {x} vs fine {y}");
+        // The reference: the other integrator (RK4) on a grid four times finer.
+        let rk4 = Resolution::default().with_integrator(Integrator::RungeKutta4);
+        let fine = steady_state(&sys, v, &a.clone().with_resolution(rk4.refined(4.0))).unwrap();
+        let a_rk4 = a.clone().with_resolution(rk4);
+        for analysis in [&a, &a_rk4] {
+            let p = steady_state(&sys, v, analysis).unwrap();
+            for (x, y) in key(&p.peaks).iter().zip(key(&fine.peaks)) {
+                assert!(rel(*x, y) < 1e-4, "{beam:?}: default {x} vs fine {y}");
+            }
         }
         g.bench_function(format!("{beam:?}_coupled_5_modes"), |b| {
             b.iter(|| steady_state(black_box(&sys), v, &a).unwrap())
         });
+        // The same evaluation with RK4, whose step follows the highest mode.
+        g.bench_function(format!("{beam:?}_coupled_5_modes_rk4"), |b| {
+            b.iter(|| steady_state(black_box(&sys), v, &a_rk4).unwrap())
+        });
     }
     g.finish();
 
-    // Cost against the number of modes (the step follows the highest mode).
+    // Cost against the number of modes (the step follows the sampling bound on the highest
+    // mode).
     let mut g = c.benchmark_group("steady_state_tr06_concrete_modes");
     g.sample_size(10);
     for modes in [5, 10, 20, 50] {

@@ -602,31 +602,25 @@ impl<'a> Crossing<'a> {
         rec.modes = n;
         rec.t_s.clear();
         rec.t_s.reserve(samples);
-        // Every entry is written below, so the buffers are only resized, not cleared.
-        rec.outputs.resize(samples * cols * out::COUNT, 0.0);
-        rec.q.resize(samples * cols * n, 0.0);
+        // Samples are appended in order; the buffers keep their capacity between crossings.
+        rec.outputs.clear();
+        rec.outputs.reserve(samples * cols * out::COUNT);
+        rec.q.clear();
+        rec.q.reserve(samples * cols * n);
 
-        let record_q = |rec: &mut ColumnRecords, sample: usize, y: &[[f64; C]]| {
+        let record_q = |rec: &mut ColumnRecords, y: &[[f64; C]]| {
             for c in 0..cols {
-                let base = (sample * cols + c) * n;
-                for j in 0..n {
-                    rec.q[base + j] = y[nv + j][c];
-                }
+                rec.q.extend(y[nv..nv + n].iter().map(|qj| qj[c]));
             }
         };
-        let record_outputs =
-            |rec: &mut ColumnRecords, sample: usize, o: &[[f64; C]; out::COUNT]| {
-                for c in 0..cols {
-                    let base = (sample * cols + c) * out::COUNT;
-                    for k in 0..out::COUNT {
-                        rec.outputs[base + k] = o[k][c];
-                    }
-                }
-            };
+        let record_outputs = |rec: &mut ColumnRecords, o: &[[f64; C]; out::COUNT]| {
+            for c in 0..cols {
+                rec.outputs.extend(o.iter().map(|ok| ok[c]));
+            }
+        };
 
         let mut o = [[0.0; C]; out::COUNT];
         let dt = self.dt_s;
-        let mut sample = 0;
         let mut next_joint = self.joints.iter().copied().peekable();
         for s in 0..self.steps {
             let t = s as f64 * dt;
@@ -635,24 +629,23 @@ impl<'a> Crossing<'a> {
                 // Record the state arriving at the joint, then apply its jump.
                 rec.t_s.push(t);
                 self.sample_outputs(2 * s, true, t, forcing, &y, &mut o);
-                record_q(rec, sample, &y);
-                record_outputs(rec, sample, &o);
-                sample += 1;
+                record_q(rec, &y);
+                record_outputs(rec, &o);
                 self.apply_jump_batch(&mut y, forcing, self.joint_jump_m);
             }
             rec.t_s.push(t);
-            record_q(rec, sample, &y);
+            record_q(rec, &y);
             step(s, &mut y, &mut o);
-            record_outputs(rec, sample, &o);
-            sample += 1;
+            record_outputs(rec, &o);
         }
         // The exit sample, seen from inside the unit.
         let t_end = self.steps as f64 * dt;
         rec.t_s.push(t_end);
         self.sample_outputs(2 * self.steps, true, t_end, forcing, &y, &mut o);
-        record_q(rec, sample, &y);
-        record_outputs(rec, sample, &o);
-        debug_assert_eq!(sample + 1, samples);
+        record_q(rec, &y);
+        record_outputs(rec, &o);
+        debug_assert_eq!(rec.t_s.len(), samples);
+        debug_assert_eq!(rec.q.len(), samples * cols * n);
 
         rec.exit_vehicle.clear();
         rec.exit_beam.clear();

@@ -297,12 +297,24 @@ fn summarise(
     let cols = rec.columns;
     let n = rec.modes;
     let samples = rec.t_s.len();
-    let combine = |k: usize, s: usize| -> f64 {
-        (0..cols)
-            .map(|c| coef[c] * rec.outputs[(s * cols + c) * out::COUNT + k])
-            .sum()
+    // The outputs combined in one pass over the records: combined[s * COUNT + k].
+    let mut combined = vec![0.0; samples * out::COUNT];
+    for (dst, src) in combined
+        .chunks_exact_mut(out::COUNT)
+        .zip(rec.outputs.chunks_exact(cols * out::COUNT))
+    {
+        for (col, &a) in src.chunks_exact(out::COUNT).zip(coef) {
+            for k in 0..out::COUNT {
+                dst[k] += a * col[k];
+            }
+        }
+    }
+    let series = |k: usize| -> Vec<f64> {
+        combined
+            .chunks_exact(out::COUNT)
+            .map(|row| row[k])
+            .collect()
     };
-    let series = |k: usize| -> Vec<f64> { (0..samples).map(|s| combine(k, s)).collect() };
 
     // Modal coordinates along the crossing, combined.
     let mut q = vec![0.0; samples * n];
@@ -346,22 +358,31 @@ fn summarise(
     // Midspan deflections on every sample.
     let span = basis.span_m;
     let spans = basis.layout.spans();
-    let mut psi = vec![0.0; n];
-    let mut series_at = |x: f64, every: usize| -> Vec<f64> {
+    // ψ(x) at the two midspans and at the scan stations, evaluated once.
+    let st = analysis.stations_per_span;
+    let stations: Vec<f64> = (0..spans)
+        .flat_map(|sp| (1..st).map(move |j| (sp as f64 + j as f64 / st as f64) * span))
+        .collect();
+    let shapes_at = |x: f64| {
+        let mut psi = vec![0.0; n];
         basis.shapes_at(x, &mut psi);
-        (0..total)
-            .step_by(every)
-            .map(|s| {
-                psi.iter()
-                    .zip(&q[s * n..(s + 1) * n])
-                    .map(|(p, a)| p * a)
-                    .sum()
-            })
-            .collect()
+        psi
     };
-    let mid1 = series_at(0.5 * span, 1);
+    let dot = |psi: &[f64], s: usize| -> f64 {
+        let qs = &q[s * n..(s + 1) * n];
+        let mut w = 0.0;
+        for j in 0..n {
+            w += psi[j] * qs[j];
+        }
+        w
+    };
+    let series_at = |x: f64| -> Vec<f64> {
+        let psi = shapes_at(x);
+        (0..total).map(|s| dot(&psi, s)).collect()
+    };
+    let mid1 = series_at(0.5 * span);
     let mid2 = if spans == 2 {
-        series_at(1.5 * span, 1)
+        series_at(1.5 * span)
     } else {
         Vec::new()
     };
@@ -369,20 +390,16 @@ fn summarise(
     let (m1, t1) = refined_max(&t_all, &mid1);
     let second = (spans == 2).then(|| refined_max(&t_all, &mid2));
 
-    // The largest deflection anywhere: stations every L/st scanned on every 4th sample, then
-    // refined at the best station on every sample around it (parabola in t) and across the
-    // neighbouring stations (parabola in x).
-    let st = analysis.stations_per_span;
-    let stations: Vec<f64> = (0..spans)
-        .flat_map(|sp| (1..st).map(move |j| (sp as f64 + j as f64 / st as f64) * span))
-        .collect();
+    // The largest deflection anywhere: first the best (station, sample) over stations every
+    // L/st on every 4th sample.
+    let station_shapes: Vec<Vec<f64>> = stations.iter().map(|&x| shapes_at(x)).collect();
     let coarse = 4;
     let (mut best_k, mut best_s, mut best_w) = (0, 0, f64::NEG_INFINITY);
-    for (k, &x) in stations.iter().enumerate() {
-        let w = series_at(x, coarse);
-        for (i, wi) in w.iter().enumerate() {
-            if *wi > best_w {
-                (best_k, best_s, best_w) = (k, i * coarse, *wi);
+    for s in (0..total).step_by(coarse) {
+        for (k, psi) in station_shapes.iter().enumerate() {
+            let w = dot(psi, s);
+            if w > best_w {
+                (best_k, best_s, best_w) = (k, s, w);
             }
         }
     }
