@@ -35,7 +35,7 @@ fn moving_force(c: &mut Criterion) {
     grp.bench_function("closed_form_600_samples", |b| {
         b.iter(|| peak_closed_form(black_box(&g), &f, v, 12.5, 600).unwrap())
     });
-    grp.bench_function("numerical_rk4", |b| {
+    grp.bench_function("numerical_exponential", |b| {
         b.iter(|| steady_state(black_box(&sys), v, &a).unwrap())
     });
     grp.finish();

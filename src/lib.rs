@@ -25,6 +25,10 @@ pub use physics::steady::{
 };
 pub use physics::vehicle::{Dimensionless, MovingForce, SprungMass, TwoStage, Vehicle};
 
+/// Changes whenever the computed numbers change (integrator, step rule, peak extraction), so
+/// that caches of earlier evaluations (a design study's `evaluations.jsonl`) are not replayed.
+pub const NUMERICS_REVISION: &str = "2: exponential Runge-Kutta, envelope climb";
+
 /// km/h to m/s.
 pub fn kmh_to_m_s(kmh: f64) -> f64 {
     kmh / 3.6

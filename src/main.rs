@@ -134,7 +134,12 @@ fn run(file: &Path, out: Option<PathBuf>, json: bool, quiet: bool) -> Result<(),
     // A design study first, so that the analyses below can show baseline and optimum.
     let mut design_result = None;
     if let Some(spec) = &spec {
-        let fingerprint = fingerprint(&text);
+        // The replay cache is valid only for the same problem and the same numerics.
+        let fingerprint = fingerprint(&format!(
+            "{}\n{}\n{text}",
+            env!("CARGO_PKG_VERSION"),
+            maglev_design::NUMERICS_REVISION
+        ));
         if let Some(records) = read_evaluations(&target.join("evaluations.jsonl"), fingerprint) {
             spec.problem.replay(records);
         }
