@@ -11,7 +11,7 @@ use toml::{Table, Value};
 
 use crate::physics::System;
 use crate::physics::beam::{G_M_S2, Guideway, Layout, MAX_MODES};
-use crate::physics::crossing::{ContactVelocity, Coupling, Resolution};
+use crate::physics::crossing::{ContactVelocity, Coupling, Integrator, Resolution};
 use crate::physics::irregularity::SineIrregularity;
 use crate::physics::vehicle::{Dimensionless, MovingForce, SprungMass, TwoStage, Vehicle};
 use crate::study::{Regime, Study};
@@ -114,6 +114,7 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
             "sweep",
             "time_histories",
             "max_omega_dt",
+            "integrator",
         ],
         "analysis.sweep" => &["ratio_from", "ratio_to", "kmh_from", "kmh_to", "points"],
         "dimensionless" => &[
@@ -542,11 +543,15 @@ pub fn parse(text: &str, file: &str, default_name: &str) -> Result<Study, Proble
             return Err(a.invalid(
                 "max_omega_dt",
                 x,
-                "a number in (0, 2]: RK4 is unstable beyond about 2.8",
+                "a number in (0, 2]: fourth-order explicit stages are unstable beyond about 2.8",
             ));
         }
         resolution.max_omega_dt = x;
     }
+    resolution.integrator = match a.choice("integrator", &["exponential", "rk4"])?.as_deref() {
+        None | Some("exponential") => Integrator::Exponential,
+        Some(_) => Integrator::RungeKutta4,
+    };
     let speeds_m_s = read_speeds(&a, &system.guideway)?;
     let time_histories = a.boolean("time_histories")?.unwrap_or(false);
 

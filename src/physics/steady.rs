@@ -523,7 +523,7 @@ pub fn free_propagator(omega: f64, zeta: f64, h: f64) -> [f64; 4] {
     ]
 }
 
-/// The RK4 steps per unit `steady_state` and `from_rest` would use for this case.
+/// The time steps per unit `steady_state` and `from_rest` would use for this case.
 pub fn time_steps(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<usize> {
     let p = prepare(system, speed_m_s, analysis)?;
     crate::physics::crossing::steps_per_unit(
