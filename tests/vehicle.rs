@@ -787,3 +787,43 @@ fn exponential_integrator_is_fourth_order() {
         }
     }
 }
+
+#[test]
+fn beam_wide_maximum_converges_with_the_grid() {
+    // The largest deflection anywhere on the unit is a maximum over x and t of a smooth field;
+    // like every peak it must settle as the grid is refined. The default is held to the
+    // project's 1e-4; grids 4× and 16× finer differ in the integration by about
+    // 1e-4/4^4 ≈ 4e-7, so 1e-5 between them leaves a margin of 25. (A search window fixed
+    // in samples around the best station, used before, cut the peak off on fine grids: 2.5e-4
+    // low at 10× on TR06 concrete, 200 km/h.)
+    let cases = [
+        (tr06_system(EmslandBeam::Concrete).unwrap(), 200.0 / 3.6),
+        (tr06_system(EmslandBeam::Concrete).unwrap(), 400.0 / 3.6),
+        (tr06_system(EmslandBeam::Steel).unwrap(), 200.0 / 3.6),
+        (
+            baseline(Layout::TwoSpan),
+            baseline(Layout::TwoSpan).guideway.speed_from_ratio(0.5),
+        ),
+    ];
+    for (sys, v) in cases {
+        let at = |factor: f64| {
+            let a = Analysis::default().with_resolution(Resolution::default().refined(factor));
+            steady_state(&sys, v, &a).unwrap().peaks
+        };
+        let (p1, p4, p16) = (at(1.0), at(4.0), at(16.0));
+        let layout = sys.guideway.layout;
+        assert!(
+            rel(p1.deflection_max_m, p16.deflection_max_m) < 1e-4,
+            "{layout:?} {v}: {} vs {}",
+            p1.deflection_max_m,
+            p16.deflection_max_m
+        );
+        assert!(
+            rel(p4.deflection_max_m, p16.deflection_max_m) < 1e-5,
+            "{layout:?} {v}: {} vs {}",
+            p4.deflection_max_m,
+            p16.deflection_max_m
+        );
+        assert!(p16.deflection_max_m >= p16.midspan_deflection_max_m);
+    }
+}

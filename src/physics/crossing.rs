@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::physics::beam::{ModalBasis, ModeTable};
-use crate::physics::expint::phi_functions;
+use crate::physics::expint::etdrk4_weights;
 use crate::physics::irregularity::Irregularity;
 use crate::physics::vehicle::{VEHICLE_STATES, VehicleKind, VehicleState, VehicleStateSpace};
 
@@ -202,53 +202,34 @@ struct ExponentialWeights {
 
 impl ExponentialWeights {
     fn new(basis: &ModalBasis, ss: &VehicleStateSpace, h: f64) -> Self {
-        let a = ss.a * h;
         let b = SMatrix::<f64, VEHICLE_STATES, 2>::from_columns(&[ss.b_u, ss.b_ud]);
-        let half = phi_functions(&(a * 0.5), &b);
-        let full = phi_functions(&a, &b);
-        let weights = |p: &[SMatrix<f64, VEHICLE_STATES, 2>; 3]| {
-            let [p1, p2, p3] = *p;
-            [
-                (p1 - p2 * 3.0 + p3 * 4.0) * h,
-                (p2 - p3 * 2.0) * h,
-                (p3 * 4.0 - p2) * h,
-            ]
-        };
-        let [f1, f2, f3] = weights(&full.phi);
-        let ph = half.phi[0] * (0.5 * h);
+        let vehicle = etdrk4_weights(&(ss.a * h), &b, h);
         let rows = |m: &SMatrix<f64, VEHICLE_STATES, VEHICLE_STATES>| {
             std::array::from_fn(|i| std::array::from_fn(|k| m[(i, k)]))
         };
-        let cols = |m: &SMatrix<f64, VEHICLE_STATES, 2>| {
-            std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]))
-        };
-
-        let (mut mode_half, mut mode_full, mut mode) = (vec![], vec![], vec![]);
         let e2 = Vector2::new(0.0, 1.0);
-        for m in &basis.modes {
-            let w = m.omega_rad_s;
-            let l = Matrix2::new(0.0, 1.0, -w * w, -2.0 * m.damping_ratio * w) * h;
-            let half = phi_functions(&(l * 0.5), &e2);
-            let full = phi_functions(&l, &e2);
-            let [p1, p2, p3] = full.phi;
-            let pair = |v: Vector2<f64>| [v[0], v[1]];
-            let flat = |e: Matrix2<f64>| [e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]];
-            mode_half.push(flat(half.exp));
-            mode_full.push(flat(full.exp));
-            mode.push([
-                pair(half.phi[0] * (0.5 * h)),
-                pair((p1 - p2 * 3.0 + p3 * 4.0) * h),
-                pair((p2 - p3 * 2.0) * h),
-                pair((p3 * 4.0 - p2) * h),
-            ]);
-        }
+        let flat = |e: &Matrix2<f64>| [e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]];
+        let modes: Vec<_> = basis
+            .modes
+            .iter()
+            .map(|m| {
+                let w = m.omega_rad_s;
+                let l = Matrix2::new(0.0, 1.0, -w * w, -2.0 * m.damping_ratio * w);
+                etdrk4_weights(&(l * h), &e2, h)
+            })
+            .collect();
         ExponentialWeights {
-            vehicle_half: rows(&half.exp),
-            vehicle_full: rows(&full.exp),
-            vehicle: [cols(&ph), cols(&f1), cols(&f2), cols(&f3)],
-            mode_half,
-            mode_full,
-            mode,
+            vehicle_half: rows(&vehicle.half),
+            vehicle_full: rows(&vehicle.full),
+            vehicle: vehicle
+                .weights
+                .map(|m| std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]))),
+            mode_half: modes.iter().map(|m| flat(&m.half)).collect(),
+            mode_full: modes.iter().map(|m| flat(&m.full)).collect(),
+            mode: modes
+                .iter()
+                .map(|m| m.weights.map(|v| [v[0], v[1]]))
+                .collect(),
         }
     }
 }
@@ -655,7 +636,8 @@ impl<'a> Crossing<'a> {
         }
     }
 
-    /// The outputs of a batch of columns at one node.
+    /// The outputs of a batch of columns at one node; returns the contact quantities.
+    #[inline(always)]
     fn sample_outputs<const C: usize>(
         &self,
         node: usize,
@@ -664,11 +646,12 @@ impl<'a> Crossing<'a> {
         forcing: &[f64; C],
         y: &[[f64; C]],
         o: &mut [[f64; C]; out::COUNT],
-    ) {
+    ) -> Contact<C> {
         let contact = self.contact(node, left, t, forcing, y);
         let mut dz = [[0.0; C]; VEHICLE_STATES];
         self.vehicle_rate(&contact, &y[..VEHICLE_STATES], &mut dz);
         self.write_outputs(&contact, &y[..VEHICLE_STATES], &dz, o);
+        contact
     }
 
     /// One classical RK4 step from step index `step`.
@@ -745,10 +728,7 @@ impl<'a> Crossing<'a> {
         let [p, f1, f2, f3] = &w.vehicle;
 
         // N(y): the contact at the start of the step, which also gives the outputs.
-        let cy = self.contact(node, false, t, forcing, y);
-        let mut dz = [[0.0; C]; VEHICLE_STATES];
-        self.vehicle_rate(&cy, &y[..nv], &mut dz);
-        self.write_outputs(&cy, &y[..nv], &dz, o);
+        let cy = self.sample_outputs(node, false, t, forcing, y, o);
 
         let ExponentialStepper { half, a, tmp, next } = s;
         // e^{Lh/2} y, shared by stages a and b.

@@ -76,6 +76,36 @@ pub fn phi_functions<const D: usize, const K: usize>(
     PhiFunctions { exp, phi }
 }
 
+/// The propagators and weights of one ETDRK4 step of length h for x' = L x + B g (Cox and
+/// Matthews 2002, Eq. 26), from Z = L h: e^{Lh/2}, e^{Lh}, and P = (h/2) φ_1(Lh/2) B,
+/// F_1 = h(φ_1 − 3φ_2 + 4φ_3)B, F_2 = h(φ_2 − 2φ_3)B, F_3 = h(−φ_2 + 4φ_3)B at Lh.
+pub struct Etdrk4Weights<const D: usize, const K: usize> {
+    pub half: SMatrix<f64, D, D>,
+    pub full: SMatrix<f64, D, D>,
+    /// [P, F_1, F_2, F_3].
+    pub weights: [SMatrix<f64, D, K>; 4],
+}
+
+pub fn etdrk4_weights<const D: usize, const K: usize>(
+    z: &SMatrix<f64, D, D>,
+    b: &SMatrix<f64, D, K>,
+    h: f64,
+) -> Etdrk4Weights<D, K> {
+    let half = phi_functions(&(z * 0.5), b);
+    let full = phi_functions(z, b);
+    let [p1, p2, p3] = full.phi;
+    Etdrk4Weights {
+        half: half.exp,
+        full: full.exp,
+        weights: [
+            half.phi[0] * (0.5 * h),
+            (p1 - p2 * 3.0 + p3 * 4.0) * h,
+            (p2 - p3 * 2.0) * h,
+            (p3 * 4.0 - p2) * h,
+        ],
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
