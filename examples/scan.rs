@@ -1,5 +1,6 @@
 //! The time-step scan behind the default resolution (docs/model.md §4): for the report's
-//! baseline (single and two spans, v_r 0.1 to 1) and both TR06 cases, coupled and uncoupled,
+//! baseline (single and two spans, v_r 0.1 to 1), both TR06 cases and the corners of the
+//! design studies' primary suspension range, coupled and uncoupled,
 //! the worst relative peak error of the exponential integrator against an independent
 //! reference, classical RK4 on a grid with ω·Δt ≤ 0.1, for several step controls.
 //! Cases above 1e-4 are listed. Run: `cargo run --release --example scan`.
@@ -15,6 +16,26 @@ fn main() {
                 tr06_system(beam).unwrap(),
                 kmh / 3.6,
             ));
+        }
+    }
+    // Corners of the design studies' suspension ranges: a stiff, heavily damped primary is
+    // where the coupling rate sets the step.
+    for beam in [EmslandBeam::Concrete, EmslandBeam::Steel] {
+        for (fp, zp) in [(12.0, 0.8), (3.0, 0.8)] {
+            let mut sys = tr06_system(beam).unwrap();
+            if let Vehicle::TwoStage(t) = &mut sys.vehicle {
+                let m = t.total_mass_kg();
+                let w = 2.0 * std::f64::consts::PI * fp;
+                t.primary_stiffness_n_per_m = m * w * w;
+                t.primary_damping_ns_per_m = 2.0 * zp * m * w;
+            }
+            for kmh in [150.0, 400.0] {
+                cases.push((
+                    format!("{beam:?} f_p {fp} Hz ζ_p {zp} {kmh} km/h"),
+                    sys.clone(),
+                    kmh / 3.6,
+                ));
+            }
         }
     }
     for layout in [Layout::SingleSpan, Layout::TwoSpan] {

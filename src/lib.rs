@@ -27,7 +27,8 @@ pub use physics::vehicle::{Dimensionless, MovingForce, SprungMass, TwoStage, Veh
 
 /// Changes whenever the computed numbers change (integrator, step rule, peak extraction), so
 /// that caches of earlier evaluations (a design study's `evaluations.jsonl`) are not replayed.
-pub const NUMERICS_REVISION: &str = "2: exponential Runge-Kutta, envelope climb";
+pub const NUMERICS_REVISION: &str =
+    "3: exponential Runge-Kutta, coupling gain max Σψ², envelope climb";
 
 /// km/h to m/s.
 pub fn kmh_to_m_s(kmh: f64) -> f64 {

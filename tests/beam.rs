@@ -174,3 +174,25 @@ fn invalid_guideways_are_refused() {
     g.damping_ratio = 1.0;
     assert!(g.validate().is_err());
 }
+
+#[test]
+fn largest_sum_of_squared_mode_shapes_matches_its_closed_form() {
+    // Single span, ψ_n = √(2/(mL)) sin(nπξ). One mode: max Σψ² = 2/(mL). Two modes: with
+    // s = sin²(πξ), Σψ² mL/2 = s + 4s(1 − s), largest at s = 5/8, so max Σψ² = (25/8)/(mL).
+    // The sampled maximum is within (f''/2)(Δξ)² ≈ 1e-5 relative of the true one.
+    for (modes, want) in [(1, 2.0), (2, 25.0 / 8.0)] {
+        let g = Guideway::from_first_frequency(Layout::SingleSpan, 25.0, 4000.0, 5.0, 0.02, modes)
+            .unwrap();
+        let ml = g.mass_kg_per_m * g.span_m;
+        let got = g.modal_basis().unwrap().max_psi_squared_sum() * ml;
+        assert!(
+            (got - want).abs() < 1e-5 * want,
+            "{modes} modes: {got} vs {want}"
+        );
+    }
+    // Never above the bound Σ max ψ_n² for the sine modes, and below it once modes overlap.
+    let g = Guideway::from_first_frequency(Layout::SingleSpan, 25.0, 4000.0, 5.0, 0.02, 5).unwrap();
+    let b = g.modal_basis().unwrap();
+    let bound: f64 = b.modes.iter().map(|m| m.amplitude * m.amplitude).sum();
+    assert!(b.max_psi_squared_sum() < bound);
+}

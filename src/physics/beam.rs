@@ -296,6 +296,34 @@ fn dimensionless_modal_integrals(layout: Layout) -> &'static [f64] {
     })
 }
 
+/// max over the unit of Σ_{n≤N} φ_n(ξ)² / ∫φ_n², for N = 1..MAX_MODES: times 1/(m L) it is the
+/// largest Σψ_n(x)² the contact meets, the gain of the suspension's coupling into the modes.
+/// Sampled on 2000 points a span (the peaks of the sum are broad: the sampling error is below
+/// (λ_N Δξ)²/8 ≈ 3e-3 relative at N = 50), computed once per layout.
+fn max_shape_sum(layout: Layout) -> &'static [f64] {
+    static SINGLE: OnceLock<Vec<f64>> = OnceLock::new();
+    static TWO: OnceLock<Vec<f64>> = OnceLock::new();
+    let cell = match layout {
+        Layout::SingleSpan => &SINGLE,
+        Layout::TwoSpan => &TWO,
+    };
+    cell.get_or_init(|| {
+        let norms = dimensionless_modal_integrals(layout);
+        let shapes: Vec<ModeShape> = (1..=MAX_MODES).map(|n| ModeShape::of(layout, n)).collect();
+        let points = 2000 * layout.spans();
+        let mut best = vec![0.0f64; MAX_MODES];
+        for i in 0..=points {
+            let xi = i as f64 / 2000.0;
+            let mut sum = 0.0;
+            for (n, (shape, norm)) in shapes.iter().zip(norms).enumerate() {
+                sum += shape.eval(xi).0.powi(2) / norm;
+                best[n] = best[n].max(sum);
+            }
+        }
+        best
+    })
+}
+
 /// Integrates f(ξ) over the unit [0, spans] with 5-point Gauss–Legendre on 400 panels per
 /// span: exact to rounding for the squared mode shapes up to λ ≈ 160 (50 modes).
 pub fn integrate_unit(layout: Layout, f: impl Fn(f64) -> f64) -> f64 {
@@ -354,6 +382,19 @@ impl ModalBasis {
 
     pub fn unit_length_m(&self) -> f64 {
         self.span_m * self.layout.spans() as f64
+    }
+
+    /// max_x Σ_n ψ_n(x)² over the unit (sampled; see `max_shape_sum`).
+    pub fn max_psi_squared_sum(&self) -> f64 {
+        match self.modes.first() {
+            // ψ_n² = φ_n² / (m L ∫φ_n²) and amplitude_1² = 1 / (m L ∫φ_1²).
+            Some(first) => {
+                let norms = dimensionless_modal_integrals(self.layout);
+                let per_ml = first.amplitude * first.amplitude * norms[0];
+                max_shape_sum(self.layout)[self.modes.len() - 1] * per_ml
+            }
+            None => 0.0,
+        }
     }
 
     /// ψ_n(x) for every mode, into `out`.

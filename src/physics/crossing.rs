@@ -933,6 +933,14 @@ pub(crate) fn steps_per_unit(
             .max(ss.highest_rate)
             .max(forcing_rate),
         Integrator::Exponential => {
+            // The coupling's gain is the largest Σψ² the contact meets (Σ amplitude², used
+            // for RK4, is a looser bound).
+            let psi2 = basis.max_psi_squared_sum();
+            let (ku, cu) = if coupling_on {
+                (ss.d_u.abs() * psi2, ss.d_ud.abs() * psi2)
+            } else {
+                (0.0, 0.0)
+            };
             // Only the coupling is integrated. Frozen at one position, it has rank ≤ 3 and its
             // non-zero eigenvalues solve λ² − d_ud S λ − S c·b_ud = 0 (S = Σψ²): the damping
             // loop, about c_p Σψ². Its stiffness terms act through the exact propagators: on
