@@ -53,6 +53,18 @@ fn fixed_point_vs_march(c: &mut Criterion) {
         g.bench_function(format!("march_{units}_units_to_1e-8"), |b| {
             b.iter(|| march_to_steady(black_box(&sys), v, 1e-8, 10_000, &a).unwrap())
         });
+        // For context, not the target's comparison: the report's own budget, 100 spans crossed
+        // from rest with the peaks of every span (§3.1: "the maximum number of spans a vehicle
+        // must cross to reach a steady state is less than 100"). Its last span is steady to
+        // far better than 1e-6 (ρ^100 < 1e-10 for both cases).
+        let hundred = from_rest(&sys, v, 100, &a).unwrap();
+        let last = hundred.per_unit.last().unwrap();
+        for (x, y) in key(last).iter().zip(key(&direct.peaks)) {
+            assert!(rel(*x, y) < 1e-6, "{name}: 100th span {x} vs direct {y}");
+        }
+        g.bench_function("report_100_spans_from_rest", |b| {
+            b.iter(|| from_rest(black_box(&sys), v, 100, &a).unwrap())
+        });
         g.finish();
     }
 }

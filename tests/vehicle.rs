@@ -789,6 +789,48 @@ fn exponential_integrator_is_fourth_order() {
 }
 
 #[test]
+fn runge_kutta_error_at_the_stiff_damped_corner_is_fourth_order_truncation() {
+    // The steel girder with the design studies' stiffest, most damped primary (f_p 12 Hz,
+    // ζ_p 0.8), uncoupled, is where RK4 at its own default is furthest off (1.6e-4 in the
+    // primary acceleration at 400 km/h). The damper passes the contact velocity, which carries
+    // RK4's truncation error in the beam's fast modes, straight into the primary acceleration.
+    // That is an accuracy limit of the reference scheme, not a defect, if the error falls as
+    // Δt⁴: ratios between 9 and 64 per halving (as in exponential_integrator_is_fourth_order),
+    // against RK4 16× finer. The exponential scheme propagates the modes exactly and must be
+    // within the project's 1e-4 at its default there.
+    let mut sys = tr06_system(EmslandBeam::Steel).unwrap();
+    let Vehicle::TwoStage(t) = &mut sys.vehicle else {
+        panic!("TR06 is a two-stage vehicle")
+    };
+    let (m, w) = (t.total_mass_kg(), 2.0 * std::f64::consts::PI * 12.0);
+    t.primary_stiffness_n_per_m = m * w * w;
+    t.primary_damping_ns_per_m = 2.0 * 0.8 * m * w;
+    let v = 400.0 / 3.6;
+    let rk4 = Resolution::default().with_integrator(Integrator::RungeKutta4);
+    let acc_p = |res: Resolution| {
+        let a = Analysis::default()
+            .with_coupling(Coupling::Uncoupled)
+            .with_resolution(res);
+        steady_state(&sys, v, &a)
+            .unwrap()
+            .peaks
+            .primary_acc_max_m_s2
+            .unwrap()
+    };
+    let reference = acc_p(rk4.refined(16.0));
+    let errors: Vec<f64> = [1.0, 2.0, 4.0]
+        .iter()
+        .map(|&f| rel(acc_p(rk4.refined(f)), reference))
+        .collect();
+    for pair in errors.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!((9.0..64.0).contains(&ratio), "ratio {ratio} ({errors:?})");
+    }
+    let exponential = rel(acc_p(Resolution::default()), reference);
+    assert!(exponential < 1e-4, "exponential scheme {exponential:e}");
+}
+
+#[test]
 fn beam_wide_maximum_converges_with_the_grid() {
     // The largest deflection anywhere on the unit is a maximum over x and t of a smooth field;
     // like every peak it must settle as the grid is refined. The default is held to the
