@@ -3,7 +3,9 @@
 //! design studies' primary suspension range, coupled and uncoupled,
 //! the worst relative peak error of the exponential integrator against an independent
 //! reference, classical RK4 on a grid with ω·Δt ≤ 0.1, for several step controls.
-//! Cases above 1e-4 are listed. Run: `cargo run --release --example scan`.
+//! Cases above 1e-4 are listed. Run: `cargo run --release --example scan`; the first argument
+//! lists step controls as `max_omega_dt:max_mode_omega_dt,...`, and `MODES=N` sets the mode
+//! count of every case.
 
 use maglev_design::physics::tr06::*;
 use maglev_design::*;
@@ -48,6 +50,15 @@ fn main() {
                 sys.clone(),
                 g.speed_from_ratio(vr),
             ));
+        }
+    }
+    // MODES=N runs every case with N modes instead of its own count.
+    if let Some(n) = std::env::var("MODES")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        for (_, sys, _) in &mut cases {
+            sys.guideway.modes = n;
         }
     }
     let reference_grid = Resolution {
