@@ -791,10 +791,11 @@ fn exponential_integrator_is_fourth_order() {
 #[test]
 fn runge_kutta_error_at_the_stiff_damped_corner_is_fourth_order_truncation() {
     // The steel girder with the design studies' stiffest, most damped primary (f_p 12 Hz,
-    // ζ_p 0.8), uncoupled, is where RK4 at its own default is furthest off (1.6e-4 in the
-    // primary acceleration at 400 km/h). The damper passes the contact velocity, which carries
-    // RK4's truncation error in the beam's fast modes, straight into the primary acceleration.
-    // That is an accuracy limit of the reference scheme, not a defect, if the error falls as
+    // ζ_p 0.8), uncoupled, is where RK4 at its own default is furthest off in the scan (4.1e-4
+    // in the primary acceleration at 150 km/h; 1.6e-4 at the 400 km/h used here, which is
+    // cheaper). The error grows with ζ_p at a fixed grid (docs/model.md §4): the damper passes
+    // the contact velocity, which carries RK4's truncation error in the beam's fast modes,
+    // straight into the primary acceleration. That is an accuracy limit of the reference scheme, not a defect, if the error falls as
     // Δt⁴: ratios between 9 and 64 per halving (as in exponential_integrator_is_fourth_order),
     // against RK4 16× finer. The exponential scheme propagates the modes exactly and must be
     // within the project's 1e-4 at its default there.
