@@ -915,9 +915,15 @@ pub(crate) fn steps_per_unit(
     // rates, the damping rate the suspension adds to the modes, and the forcing rates (passage
     // of the highest mode shape, irregularity, pulsation). RK4 resolves |λ| Δt ≲ 1 accurately
     // and is stable to |λ| Δt ≈ 2.8.
-    let psi2: f64 = basis.modes.iter().map(|m| m.amplitude * m.amplitude).sum();
     let wn = basis.modes.last().map_or(0.0, |m| m.omega_rad_s);
     let coupling_on = coupling == Coupling::Coupled && ss.kind != VehicleKind::MovingForce;
+    // The coupling's gain Σψ² at the contact: for RK4 the bound Σ max ψ_n² (Σ amplitude²),
+    // for the exponential scheme the largest Σψ² the contact actually meets (tabulated once
+    // per layout), which is tighter and sets its coupling-limited steps.
+    let psi2 = match resolution.integrator {
+        Integrator::RungeKutta4 => basis.modes.iter().map(|m| m.amplitude * m.amplitude).sum(),
+        Integrator::Exponential => basis.max_psi_squared_sum(),
+    };
     let (ku, cu) = if coupling_on {
         (ss.d_u.abs() * psi2, ss.d_ud.abs() * psi2)
     } else {
@@ -933,14 +939,6 @@ pub(crate) fn steps_per_unit(
             .max(ss.highest_rate)
             .max(forcing_rate),
         Integrator::Exponential => {
-            // The coupling's gain is the largest Σψ² the contact meets (Σ amplitude², used
-            // for RK4, is a looser bound).
-            let psi2 = basis.max_psi_squared_sum();
-            let (ku, cu) = if coupling_on {
-                (ss.d_u.abs() * psi2, ss.d_ud.abs() * psi2)
-            } else {
-                (0.0, 0.0)
-            };
             // Only the coupling is integrated. Frozen at one position, it has rank ≤ 3 and its
             // non-zero eigenvalues solve λ² − d_ud S λ − S c·b_ud = 0 (S = Σψ²): the damping
             // loop, about c_p Σψ². Its stiffness terms act through the exact propagators: on

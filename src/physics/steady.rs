@@ -153,10 +153,11 @@ pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Res
     // Every unit is entered over the joint with the previous one.
     cr.run(&starts, cr.joint_jump_m, &mut rec);
 
+    // The unit-to-unit map z ↦ A z + b: A from the homogeneous columns, b the particular one.
+    let a = DMatrix::from_fn(nz, nz, |i, j| rec.exit_vehicle[1 + j][i]);
     let (z_star, rho) = if nz == 0 {
         (DVector::zeros(0), 0.0)
     } else {
-        let a = DMatrix::from_fn(nz, nz, |i, j| rec.exit_vehicle[1 + j][i]);
         let b = DVector::from_fn(nz, |i, _| rec.exit_vehicle[0][i]);
         let rho = a
             .clone()
@@ -189,7 +190,6 @@ pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Res
         0
     } else {
         let scales = state_scales(system);
-        let a = DMatrix::from_fn(nz, nz, |i, j| rec.exit_vehicle[1 + j][i]);
         let mut e = -z_star.clone();
         let mut k = 0;
         while (0..nz)
