@@ -553,22 +553,57 @@ fn print_vehicle(v: &maglev_design::Vehicle) {
 
 fn print_design(spec: &DesignSpec) {
     let s = &spec.problem.statement;
+    let kmh = |speeds: &[f64]| -> String {
+        speeds
+            .iter()
+            .map(|v| format!("{:.0}", m_s_to_kmh(*v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let objective = match &s.objective {
-        Objective::MinimizeQuantity(q) => format!("minimize {q}"),
+        Objective::MinimizeQuantity(q) => format!(
+            "minimize {q} in case \"{}\" over {} km/h",
+            s.cases[s.objective_case].name,
+            kmh(s.speeds(s.objective_case))
+        ),
         Objective::MinimizeVariable(j) => format!("minimize {}", s.variables[*j].key),
         Objective::MaximizeVariable(j) => format!("maximize {}", s.variables[*j].key),
     };
-    let speeds: Vec<String> = s
-        .speeds_m_s
-        .iter()
-        .map(|v| format!("{:.0}", m_s_to_kmh(*v)))
-        .collect();
     println!(
-        "  design: {objective} over {} km/h, method {:?}, {} starts",
-        speeds.join(", "),
-        spec.settings.method,
-        spec.settings.starts
+        "  design: {objective}, method {:?}, {} starts",
+        spec.settings.method, spec.settings.starts
     );
+    for (spec_case, case) in s.cases.iter().zip(spec.problem.evaluator.cases()) {
+        let excitation = match &case.excitation {
+            None => "the problem's own excitation".to_string(),
+            Some(e) => {
+                let mut parts = Vec::new();
+                if let Some(i) = &e.irregularity {
+                    parts.push(i.describe(spec.baseline.system.guideway.span_m()));
+                }
+                if let Some(r) = &e.roughness {
+                    parts.push(r.describe());
+                }
+                if let Some(m) = &e.measured {
+                    parts.push(m.describe());
+                }
+                if let Some(a) = &e.alignment {
+                    parts.push(a.describe());
+                }
+                if parts.is_empty() {
+                    "no excitation (a level, smooth line)".to_string()
+                } else {
+                    parts.join("; ")
+                }
+            }
+        };
+        println!(
+            "    load case \"{}\": {} at {} km/h; {excitation}",
+            spec_case.name,
+            case.regime.name(),
+            kmh(&spec_case.speeds_m_s)
+        );
+    }
     for v in &s.variables {
         println!(
             "    variable {} in [{}, {}], baseline {:.6}",
@@ -577,10 +612,11 @@ fn print_design(spec: &DesignSpec) {
     }
     for c in &s.constraints {
         println!(
-            "    constraint {} <= {} ({}) at every speed, to {} % of the limit",
+            "    constraint {} <= {} ({}) in case \"{}\" at every speed, to {} % of the limit",
             c.quantity,
             c.shown_as,
             c.quantity.unit(),
+            s.cases[c.case].name,
             100.0 * maglev_design::design::status::LIMIT_TOLERANCE
         );
     }

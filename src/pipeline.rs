@@ -278,7 +278,7 @@ impl Run {
             let fp = fingerprint(&self.problem.text);
             dir.write(
                 "evaluations.jsonl",
-                evaluations_jsonl(&p.log, &p.statement.speeds_m_s, fp).as_bytes(),
+                evaluations_jsonl(&p.log, &p.statement.cases, fp).as_bytes(),
             )?;
         }
         {

@@ -48,13 +48,22 @@ fn every_shipped_problem_runs() {
                 out.to_str().unwrap(),
                 "--quiet",
             ]);
-            assert!(
-                o.status.success(),
+            // Exit 0, or 3 for a design study that has no feasible design and says so: its
+            // summary's status is "infeasible" and its design is written as least_violating.
+            let s = json(&out.join("summary.json"));
+            let infeasible = s["design"]["status"] == "infeasible";
+            let expected = if infeasible { 3 } else { 0 };
+            assert_eq!(
+                o.status.code(),
+                Some(expected),
                 "{}: {}",
                 path.display(),
                 String::from_utf8_lossy(&o.stderr)
             );
-            let s = json(&out.join("summary.json"));
+            if infeasible {
+                assert!(out.join("least_violating.toml").exists());
+                assert!(!out.join("optimum.toml").exists());
+            }
             assert!(!s["cases"].as_array().unwrap().is_empty());
             let c = run(&["check", path.to_str().unwrap()]);
             assert!(c.status.success());

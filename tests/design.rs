@@ -55,7 +55,7 @@ fn two_variable_maglev_optimum_matches_brute_force() {
     .unwrap();
     assert_eq!(out.status, Status::Converged);
     let (fs, zs) = (out.optimum_values[0], out.optimum_values[1]);
-    let acc = out.optimum.quantity(Quantity::SecondaryAccMaxG).unwrap();
+    let acc = out.optimum.quantity(0, Quantity::SecondaryAccMaxG).unwrap();
     assert!(
         (acc / 0.05 - 1.0).abs() < 1e-6,
         "active constraint holds to 1e-6: {acc}"
@@ -69,7 +69,7 @@ fn two_variable_maglev_optimum_matches_brute_force() {
         for j in 0..n {
             let x = [0.4 + i as f64 * df, 0.05 + j as f64 * dz];
             let r = p.record(&x).unwrap();
-            let q = |k: &str| r.at_speeds(k.parse().unwrap())[0];
+            let q = |k: &str| r.at_speeds(0, k.parse().unwrap())[0];
             if q("secondary_acc_max_g") <= 0.05 && q("secondary_stroke_max_m") < best.0 {
                 best = (q("secondary_stroke_max_m"), x[0], x[1]);
             }
@@ -161,7 +161,7 @@ fn bad_design_input_exits_2_with_a_clear_message() {
         ("unknown-variable", good.replace("vehicle.secondary_damping_ratio", "vehicle.secondary_dampng_ratio"), "vehicle.secondary_damping_ratio"),
         ("unknown-quantity", good.replace("quantity = \"secondary_acc_max_g\"", "quantity = \"cabin_comfort\""), "cabin_comfort"),
         // A single span has no second midspan: refused, with the list of what it has.
-        ("unavailable-quantity", good.replace("quantity = \"secondary_acc_max_g\"", "quantity = \"second_midspan_deflection_max_m\""), "a quantity this problem's model produces: midspan_deflection_ratio_max, midspan_deflection_max_m"),
+        ("unavailable-quantity", good.replace("quantity = \"secondary_acc_max_g\"", "quantity = \"second_midspan_deflection_max_m\""), "a quantity the model produces in load case \"baseline\" (steady regime): midspan_deflection_ratio_max, midspan_deflection_max_m"),
         ("min-above-max", good.replace("min = 0.4, max = 1.5", "min = 1.5, max = 0.4"), "design.variables[0].max"),
         ("empty-variables", good.replace(
             "variables = [\n  { key = \"vehicle.secondary_frequency_hz\", min = 0.4, max = 1.5 },\n  { key = \"vehicle.secondary_damping_ratio\", min = 0.05, max = 0.75 },\n]",
@@ -214,7 +214,14 @@ fn a_design_run_writes_its_outputs_and_replays_its_evaluations() {
     }
     assert_eq!(d["status"], "converged");
     assert_eq!(d["feasible_on_dense_grid"], true);
-    assert!(d["dense_check"]["speeds_kmh"].as_array().unwrap().len() >= 4);
+    // One operating speed has no range to span: the re-check runs it on the adaptive grid.
+    let dense = d["dense_check"]["speeds_kmh"].as_array().unwrap();
+    assert!(!dense.is_empty());
+    assert!(
+        dense
+            .iter()
+            .all(|v| d["speeds_kmh"].as_array().unwrap().contains(v))
+    );
     assert_eq!(d["active_constraints"][0], "secondary_acc_max_g");
     let computed = d["evaluations_computed"].as_u64().unwrap();
     assert!(computed > 10);
@@ -315,7 +322,7 @@ fn a_stalled_start_is_reported_as_stalled_in_the_summary_and_the_report() {
     let evaluator = Evaluator::new(
         factory,
         &statement.variables,
-        statement.speeds_m_s.clone(),
+        spec.problem.evaluator.cases().to_vec(),
         maglev_design::Coupling::Coupled,
         spec.baseline.contact_velocity,
     )
@@ -374,14 +381,14 @@ fn every_start_begins_on_the_epigraph() {
     let p = &spec.problem;
     let u = p.complete_start(vec![0.3, 0.6, 994.0]).unwrap();
     let x = p.statement.physical(&u[..2]);
-    let worst = p.record(&x).unwrap().worst(Quantity::SecondaryStrokeMax);
+    let worst = p.record(&x).unwrap().worst(0, Quantity::SecondaryStrokeMax);
     assert_eq!(u.len(), 3);
     assert_eq!(&u[..2], &[0.3, 0.6]);
     assert!((u[2] - worst / p.objective_scale).abs() < 1e-15, "{u:?}");
     // On the epigraph, the objective rows (the last, one per speed) are active at the worst
     // speed: their maximum is 0.
     let e = p.evaluate(&u).unwrap();
-    let speeds = p.statement.speeds_m_s.len();
+    let speeds = p.statement.speeds(0).len();
     let top = e.c[e.c.len() - speeds..]
         .iter()
         .copied()
@@ -420,4 +427,104 @@ fn an_infeasible_design_exits_3_names_the_violated_limit_and_is_not_written_as_a
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["design"]["status"], "infeasible");
     assert_eq!(s["design"]["feasible_on_dense_grid"], false);
+}
+
+#[test]
+fn a_comfort_optimum_with_a_curve_travel_limit_matches_brute_force() {
+    // The rigid-guideway ride study with two variables (the cabin suspension) and the design
+    // speed alone: a_w over low-disturbance roughness against the travel in the steepest sag
+    // MbBO allows at 400 km/h. Softer and less damped is more comfortable; the sag's travel
+    // limit stops it, so the optimum lies on that limit, inside the box. Brute force along the
+    // limit: at each of 111 cabin frequencies, the least damping the travel allows (bisection
+    // to 1e-6, the travel falling as damping rises), and the best a_w among them. The SQP must
+    // find nothing worse than it and lie within one frequency step of it.
+    let text = shipped("tr06_ride_rigid.toml");
+    let text = text.replace("speeds_kmh = [200.0, 300.0, 400.0]", "speeds_kmh = [400.0]");
+    // The primary stage's two variables leave the study (their lines, whatever their sources).
+    let text: String = text
+        .lines()
+        .filter(|l| {
+            !l.contains("{ key = \"vehicle.primary_frequency_hz\"")
+                && !l.contains("{ key = \"vehicle.primary_damping_ratio\"")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let text = text[..text.find("# γ_f = f_s/f_p").unwrap()].to_string()
+        + &text[text.find("constraints = [").unwrap()..];
+    let spec = parse_design(&text, "comfort.toml", "comfort")
+        .unwrap()
+        .unwrap();
+    let p = &spec.problem;
+    assert_eq!(p.statement.variables.len(), 2);
+    let out = run_design(
+        p,
+        &DesignSettings {
+            starts: 4,
+            ..DesignSettings::default()
+        },
+        None,
+    )
+    .unwrap();
+    assert_eq!(out.status, Status::Converged);
+    let (fs, zs) = (out.optimum_values[0], out.optimum_values[1]);
+    let sag = p
+        .statement
+        .cases
+        .iter()
+        .position(|c| c.name == "sag")
+        .unwrap();
+    let stroke = out
+        .optimum
+        .quantity(sag, Quantity::SecondaryStrokeMax)
+        .unwrap();
+    assert!(
+        (stroke / 0.066 - 1.0).abs() < 1e-6,
+        "the travel limit is active: {stroke}"
+    );
+    assert!(
+        fs > 0.4 && fs < 1.5 && zs > 0.1 && zs < 0.75,
+        "interior: ({fs}, {zs})"
+    );
+
+    let record = |f: f64, z: f64| p.record(&[f, z]).unwrap();
+    let travel = |f: f64, z: f64| record(f, z).worst(sag, Quantity::SecondaryStrokeMax);
+    let df = 0.01;
+    let mut best = (f64::INFINITY, 0.0, 0.0);
+    for i in 0..=110 {
+        let f = 0.4 + i as f64 * df;
+        // The least damping within the travel limit at this frequency.
+        let z = if travel(f, 0.1) <= 0.066 {
+            0.1
+        } else if travel(f, 0.75) > 0.066 {
+            continue;
+        } else {
+            let (mut lo, mut hi) = (0.1, 0.75);
+            while hi - lo > 1e-6 {
+                let mid = 0.5 * (lo + hi);
+                if travel(f, mid) > 0.066 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            hi
+        };
+        let r = record(f, z);
+        let aw = r.worst(0, Quantity::ComfortWkRms);
+        if r.worst(0, Quantity::PrimaryStrokeRms) <= 0.00167 && aw < best.0 {
+            best = (aw, f, z);
+        }
+    }
+    assert!(
+        out.optimum.objective <= best.0 * (1.0 + 1e-6),
+        "SQP {} worse than the brute force's best {}",
+        out.optimum.objective,
+        best.0
+    );
+    assert!(
+        (fs - best.1).abs() <= df,
+        "SQP ({fs}, {zs}) vs brute force ({}, {})",
+        best.1,
+        best.2
+    );
 }

@@ -216,9 +216,49 @@ fn the_summary_written_case_by_case_is_the_summary_serialised_whole() {
     // memory); the bytes must be those of serialising the whole summary at once.
     use maglev_design::io::problem::ProblemFile;
     use maglev_design::pipeline::{Hooks, run};
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/tr06_steel_design.toml");
+    // The rigid ride study: a design with load cases, and quick.
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/tr06_ride_rigid.toml");
     let r = run(ProblemFile::read(&p).unwrap(), None, &Hooks::default()).unwrap();
     let whole = serde_json::to_string_pretty(&serde_json::to_value(&r.summary).unwrap()).unwrap();
     assert_eq!(r.summary.to_json(), whole);
-    assert!(r.summary.cases.len() > 10 && r.summary.design.is_some());
+    assert!(r.summary.cases.len() >= 8 && r.summary.design.is_some());
+}
+
+#[test]
+fn a_report_says_where_the_magnet_would_have_to_push() {
+    // TR06 on the Emsland steel guideway: above about 420 km/h the model's force on the
+    // guideway falls below zero, which an attractive magnet cannot give. The report says so
+    // first, with the count and first speed it reads from summary.json; on concrete, where the
+    // force stays positive, it says nothing of the kind.
+    for (problem, tag) in [
+        ("tr06_emsland_steel.toml", "lift-steel"),
+        ("tr06_emsland_concrete.toml", "lift-concrete"),
+    ] {
+        let out = run_problem(problem, tag);
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let below: Vec<f64> = s["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["contact_force_min_N"].as_f64().unwrap() < 0.0)
+            .map(|c| c["speed_kmh"].as_f64().unwrap())
+            .collect();
+        let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+        let said = html.contains("Outside the model's validity");
+        assert_eq!(said, !below.is_empty(), "{problem}");
+        if let Some(first) = below.iter().copied().reduce(f64::min) {
+            assert!(
+                html.contains(&format!("in {} case(s), from {first:.1} km/h", below.len())),
+                "{problem}"
+            );
+        }
+        if problem.contains("steel") {
+            assert!(
+                !below.is_empty(),
+                "the steel guideway's fast cases lift off"
+            );
+        }
+    }
 }

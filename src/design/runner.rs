@@ -25,21 +25,24 @@ pub enum Method {
 }
 
 /// A design point: variables, its objective and the worst value of each quantity over the
-/// operating speeds.
+/// speeds of each load case.
 #[derive(Clone, Debug, Serialize)]
 pub struct Point {
     /// (key, value) of each variable, physical units.
     pub variables: Vec<(String, f64)>,
     /// The physical objective.
     pub objective: f64,
-    /// Each quantity's largest value over the operating speeds.
-    pub quantities: Vec<(Quantity, f64)>,
+    /// (case, quantity, largest value over the case's speeds).
+    pub quantities: Vec<(usize, Quantity, f64)>,
 }
 
 impl Point {
-    /// The worst value of `q` over the speeds, if the study computes it.
-    pub fn quantity(&self, q: Quantity) -> Option<f64> {
-        self.quantities.iter().find(|(k, _)| *k == q).map(|x| x.1)
+    /// The worst value of `q` in `case` over its speeds, if the study computes it.
+    pub fn quantity(&self, case: usize, q: Quantity) -> Option<f64> {
+        self.quantities
+            .iter()
+            .find(|(c, k, _)| *c == case && *k == q)
+            .map(|x| x.2)
     }
 
     /// The value of a variable by its key.
@@ -53,6 +56,8 @@ impl Point {
 pub struct Multiplier {
     /// The constrained quantity.
     pub constraint: Quantity,
+    /// Its load case.
+    pub case: usize,
     /// The operating speed, km/h.
     pub speed_kmh: f64,
     /// The QP's multiplier of the scaled row.
@@ -164,7 +169,13 @@ fn design_sqp_settings() -> SqpSettings {
 /// A design point from its record.
 pub fn point(p: &DesignProblem, x: &[f64]) -> crate::Result<Point> {
     let r = p.record(x)?;
-    let quantities: Vec<(Quantity, f64)> = r.quantities.keys().map(|&q| (q, r.worst(q))).collect();
+    let quantities: Vec<(usize, Quantity, f64)> = r
+        .cases
+        .iter()
+        .enumerate()
+        .flat_map(|(c, values)| values.keys().map(move |&q| (c, q)))
+        .map(|(c, q)| (c, q, r.worst(c, q)))
+        .collect();
     Ok(Point {
         variables: p
             .statement
@@ -256,7 +267,7 @@ pub fn run_design(
         .map(|r| r.violation <= tol && (r.f - chosen.f).abs() <= AT_BEST * (1.0 + chosen.f.abs()))
         .collect();
     let (multipliers, active_constraints) = multipliers(p, &chosen)?;
-    let nspeeds = p.statement.speeds_m_s.len();
+    let nspeeds = p.statement.speeds(0).len().max(1);
     let feasibility = p.dense_check(&x_opt, settings.dense_factor.max(4) * nspeeds)?;
     Ok(DesignOutcome {
         status,
@@ -285,13 +296,14 @@ fn multipliers(p: &DesignProblem, chosen: &Run) -> crate::Result<(Vec<Multiplier
     let mut active_constraints = Vec::new();
     for (j, con) in s.constraints.iter().enumerate() {
         let mut any = false;
-        for (i, v) in s.speeds_m_s.iter().enumerate() {
+        for (i, v) in s.speeds(con.case).iter().enumerate() {
             let row = s.row(j, i);
             let lambda = chosen.lambda.get(row).copied().unwrap_or(0.0);
             let active = e.c[row] > -1e-4 || lambda > 1e-6;
             any |= active;
             multipliers.push(Multiplier {
                 constraint: con.quantity,
+                case: con.case,
                 speed_kmh: m_s_to_kmh(*v),
                 value: lambda,
                 objective_per_limit: lambda * objective_unit / con.max,
@@ -299,7 +311,11 @@ fn multipliers(p: &DesignProblem, chosen: &Run) -> crate::Result<(Vec<Multiplier
             });
         }
         if any {
-            active_constraints.push(con.quantity.name().to_string());
+            active_constraints.push(if con.case == 0 {
+                con.quantity.name().to_string()
+            } else {
+                format!("{} ({})", con.quantity.name(), s.cases[con.case].name)
+            });
         }
     }
     for (k, m) in chosen.linear_multipliers.iter().enumerate() {

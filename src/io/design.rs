@@ -10,18 +10,20 @@
 
 use toml::{Table, Value};
 
+use super::load_case::{ReadCase, case_index, read_cases};
 use super::problem::{ProblemError, nearest_speed, parse};
 use super::reader::{Reader, parse_table, show, suggestion};
 use super::schema::schema;
 use crate::design::problem::{
-    Constraint, DesignProblem, Evaluator, LinearRow, Objective, Statement, SystemFactory, Variable,
+    Constraint, DesignProblem, Evaluator, LinearRow, LoadCase, Objective, Statement, SystemFactory,
+    Variable,
 };
 use crate::design::runner::{DesignSettings, Method};
 use crate::physics::System;
 use crate::physics::crossing::Coupling;
 use crate::physics::vehicle::Vehicle;
 use crate::study::{Quantity, Study};
-use crate::units::{G_M_S2, kmh_to_m_s};
+use crate::units::G_M_S2;
 
 /// A parsed design study.
 pub struct DesignSpec {
@@ -36,7 +38,7 @@ pub struct DesignSpec {
 }
 
 /// The most operating speeds of a design study.
-const MAX_DESIGN_SPEEDS: usize = 50;
+pub(crate) const MAX_DESIGN_SPEEDS: usize = 50;
 
 /// The two forms of a quantity: setting one removes the other.
 fn alternative(key: &str) -> Option<&'static str> {
@@ -169,6 +171,8 @@ pub struct DesignDraft {
     pub stem: String,
     /// The statement.
     pub statement: Statement,
+    /// What each of its load cases runs.
+    pub load_cases: Vec<LoadCase>,
     /// The optimiser's settings.
     pub settings: DesignSettings,
     /// The design's coupling.
@@ -234,22 +238,26 @@ pub fn read_design(
     let baseline = read_baseline(&d, &mut table, &speeds_kmh, coupling, file, default_name)?;
     let variables = read_variables(&d, &baseline.system)?;
     rewrite_in_variable_forms(&mut table, &variables, &baseline.system);
-    let objective = read_objective(&d, &variables, &baseline.system)?;
-    let constraints = read_constraints(&d, &baseline.system)?;
+    let cases = read_cases(&d, &baseline, &speeds_kmh)?;
+    let (objective, objective_case) = read_objective(&d, &variables, &cases)?;
+    let constraints = read_constraints(&d, &cases)?;
     let linear = read_linear(&d, &variables)?;
     let settings = read_settings(&d)?;
 
     let statement = Statement {
         variables,
         objective,
+        objective_case,
         constraints,
         linear,
-        speeds_m_s: speeds_kmh.iter().map(|v| kmh_to_m_s(*v)).collect(),
+        cases: cases.iter().map(|c| c.spec.clone()).collect(),
     };
+    let load_cases = cases.into_iter().map(|c| c.case).collect();
     Ok(Some(DesignDraft {
         file: file.to_string(),
         stem: default_name.to_string(),
         statement,
+        load_cases,
         settings,
         coupling,
         baseline_table: table,
@@ -264,6 +272,7 @@ impl DesignDraft {
             file,
             stem,
             statement,
+            load_cases,
             settings,
             coupling,
             baseline_table: table,
@@ -279,7 +288,7 @@ impl DesignDraft {
         let evaluator = Evaluator::new(
             factory,
             &statement.variables,
-            statement.speeds_m_s.clone(),
+            load_cases,
             coupling,
             baseline.contact_velocity,
         )
@@ -310,17 +319,21 @@ fn read_baseline(
             "speeds_kmh".into(),
             Value::Array(speeds_kmh.iter().map(|v| Value::Float(*v)).collect()),
         );
-        a.insert(
-            "coupling".into(),
-            Value::String(
-                if coupling == Coupling::Coupled {
-                    "coupled"
-                } else {
-                    "uncoupled"
-                }
-                .into(),
-            ),
-        );
+        let rigid = matches!(table.get("guideway"), Some(Value::Table(g))
+            if g.get("layout").and_then(|l| l.as_str()) == Some("rigid"));
+        if !rigid {
+            a.insert(
+                "coupling".into(),
+                Value::String(
+                    if coupling == Coupling::Coupled {
+                        "coupled"
+                    } else {
+                        "uncoupled"
+                    }
+                    .into(),
+                ),
+            );
+        }
         table.insert("analysis".into(), Value::Table(a));
     }
     let baseline_text = toml::to_string(&*table).expect("a table serialises");
@@ -419,6 +432,7 @@ fn read_variables(d: &Reader<'_>, baseline: &System) -> Result<Vec<Variable>, Pr
             min,
             max,
             baseline: baseline_value,
+            source: r.string("source")?,
         });
     }
     Ok(variables)
@@ -458,8 +472,8 @@ fn rewrite_in_variable_forms(table: &mut Table, variables: &[Variable], baseline
 fn read_objective(
     d: &Reader<'_>,
     variables: &[Variable],
-    baseline: &System,
-) -> Result<Objective, ProblemError> {
+    cases: &[ReadCase],
+) -> Result<(Objective, usize), ProblemError> {
     let o = match d.table.get("objective") {
         Some(Value::Table(o)) => o,
         Some(v) => {
@@ -482,14 +496,25 @@ fn read_objective(
         table: o,
     };
     r.check_keys("design.objective")?;
+    let case = case_index(&r, cases)?;
+    let variable_only = |o: Objective| -> Result<(Objective, usize), ProblemError> {
+        if r.has("case") {
+            return Err(r.invalid(
+                "case",
+                "given",
+                "only with a quantity objective: a variable is the same in every case",
+            ));
+        }
+        Ok((o, 0))
+    };
     match r.exactly_one(&["minimize", "maximize"], true, "the objective")? {
         Some(0) => {
             let q = r.string("minimize")?.unwrap_or_default();
             if let Some(j) = variables.iter().position(|v| v.key == q) {
-                Ok(Objective::MinimizeVariable(j))
+                variable_only(Objective::MinimizeVariable(j))
             } else if let Ok(quantity) = q.parse::<Quantity>() {
-                require_available(&r, "minimize", quantity, baseline)?;
-                Ok(Objective::MinimizeQuantity(quantity))
+                require_available(&r, "minimize", quantity, &cases[case])?;
+                Ok((Objective::MinimizeQuantity(quantity), case))
             } else {
                 let all: Vec<&str> = Quantity::names()
                     .into_iter()
@@ -505,7 +530,7 @@ fn read_objective(
         _ => {
             let q = r.string("maximize")?.unwrap_or_default();
             match variables.iter().position(|v| v.key == q) {
-                Some(j) => Ok(Objective::MaximizeVariable(j)),
+                Some(j) => variable_only(Objective::MaximizeVariable(j)),
                 None => Err(r.invalid(
                     "maximize",
                     format!("\"{q}\""),
@@ -516,8 +541,8 @@ fn read_objective(
     }
 }
 
-/// `design.constraints`: { quantity, max }, each at every operating speed.
-fn read_constraints(d: &Reader<'_>, baseline: &System) -> Result<Vec<Constraint>, ProblemError> {
+/// `design.constraints`: { quantity, max, case }, each at every speed of its case.
+fn read_constraints(d: &Reader<'_>, cases: &[ReadCase]) -> Result<Vec<Constraint>, ProblemError> {
     let mut constraints = Vec::new();
     let names = Quantity::names();
     let Some(list) = d.table.get("constraints") else {
@@ -546,12 +571,15 @@ fn read_constraints(d: &Reader<'_>, baseline: &System) -> Result<Vec<Constraint>
                 hint: suggestion(&q, &names),
             });
         };
-        require_available(&r, "quantity", quantity, baseline)?;
+        let case = case_index(&r, cases)?;
+        require_available(&r, "quantity", quantity, &cases[case])?;
         let (max, shown_as) = read_limit(&r, quantity)?;
         constraints.push(Constraint {
             quantity,
+            case,
             max,
             shown_as,
+            source: r.string("source")?,
         });
     }
     Ok(constraints)
@@ -591,17 +619,18 @@ fn read_limit(r: &Reader<'_>, quantity: Quantity) -> Result<(f64, String), Probl
     Ok((max, shown))
 }
 
-/// Refuses a quantity the problem's model cannot produce, listing those it can.
+/// Refuses a quantity the case's model and regime cannot produce, listing those they can.
 fn require_available(
     r: &Reader<'_>,
     key: &str,
     q: Quantity,
-    system: &System,
+    case: &ReadCase,
 ) -> Result<(), ProblemError> {
-    if q.available(system) {
+    let regime = &case.case.regime;
+    if q.available_in(&case.system, regime) {
         return Ok(());
     }
-    let can: Vec<&str> = Quantity::available_for(system)
+    let can: Vec<&str> = Quantity::available_in_regime(&case.system, regime)
         .into_iter()
         .map(|q| q.name())
         .collect();
@@ -609,7 +638,9 @@ fn require_available(
         key,
         format!("\"{q}\""),
         &format!(
-            "a quantity this problem's model produces: {}",
+            "a quantity the model produces in load case \"{}\" ({} regime): {}",
+            case.spec.name,
+            regime.name(),
             can.join(", ")
         ),
     ))
@@ -659,7 +690,11 @@ fn read_linear(d: &Reader<'_>, variables: &[Variable]) -> Result<Vec<LinearRow>,
         if row.is_empty() {
             return Err(r.invalid("terms", "{}", "at least one term"));
         }
-        linear.push(LinearRow { terms: row, max });
+        linear.push(LinearRow {
+            terms: row,
+            max,
+            source: r.string("source")?,
+        });
     }
     Ok(linear)
 }

@@ -11,6 +11,7 @@
 
 pub mod design;
 pub mod excitation;
+mod load_case;
 pub mod output;
 pub mod output_dir;
 pub mod problem;

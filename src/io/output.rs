@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::design::problem::{DesignProblem, WorstValue};
+use crate::design::problem::{CaseSpec, DesignProblem, WorstValue};
 use crate::design::runner::{DesignOutcome, Method, Multiplier, Point};
 use crate::design::status::LimitVerdict;
 use crate::physics::crossing::Coupling;
@@ -435,25 +435,53 @@ pub fn history_csv(h: &History) -> String {
 }
 
 /// A design point in `summary.json`: variables and objective in physical units, and each
-/// quantity's worst value over the operating speeds.
+/// quantity's worst value over the speeds of its load case.
 #[derive(Clone, Debug, Serialize)]
 pub struct PointSummary {
     /// key → value.
     pub variables: BTreeMap<String, f64>,
     /// The physical objective.
     pub objective: f64,
-    /// quantity → its largest value over the speeds.
+    /// quantity → its largest value over the design's own operating speeds (case
+    /// "baseline").
     pub quantities: BTreeMap<Quantity, f64>,
+    /// The other load cases: case name → quantity → its largest value over the case's speeds.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub cases: BTreeMap<String, BTreeMap<Quantity, f64>>,
 }
 
-impl From<&Point> for PointSummary {
-    fn from(p: &Point) -> Self {
-        PointSummary {
+impl PointSummary {
+    /// The summary of a point, naming its load cases.
+    pub fn new(p: &Point, cases: &[CaseSpec]) -> Self {
+        let mut out = PointSummary {
             variables: p.variables.iter().cloned().collect(),
             objective: p.objective,
-            quantities: p.quantities.iter().copied().collect(),
+            quantities: BTreeMap::new(),
+            cases: BTreeMap::new(),
+        };
+        for &(c, q, v) in &p.quantities {
+            if c == 0 {
+                out.quantities.insert(q, v);
+            } else {
+                out.cases
+                    .entry(cases[c].name.clone())
+                    .or_default()
+                    .insert(q, v);
+            }
         }
+        out
     }
+}
+
+/// A load case of a design in `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseSpecSummary {
+    /// Its name.
+    pub name: String,
+    /// Its regime.
+    pub regime: &'static str,
+    /// Its speeds, km/h.
+    pub speeds_kmh: Vec<f64>,
 }
 
 /// One limit of a design: its values at the baseline and the optimum and what it costs.
@@ -461,6 +489,8 @@ impl From<&Point> for PointSummary {
 pub struct ConstraintSummary {
     /// The limited quantity.
     pub quantity: Quantity,
+    /// The load case it holds in.
+    pub case: String,
     /// The limit.
     pub max: f64,
     /// The limit as the problem file gives it (`L/3800` for a deflection ratio).
@@ -545,6 +575,8 @@ pub struct DesignSummary {
     pub objective: BTreeMap<&'static str, String>,
     /// The operating speeds, km/h.
     pub speeds_kmh: Vec<f64>,
+    /// The load cases (the design's own operating case "baseline" first).
+    pub cases: Vec<CaseSpecSummary>,
     /// key → [min, max].
     pub bounds: BTreeMap<String, [f64; 2]>,
     /// The baseline design.
@@ -588,16 +620,17 @@ impl DesignSummary {
             .constraints
             .iter()
             .map(|c| {
-                let value = outcome.optimum.quantity(c.quantity);
+                let value = outcome.optimum.quantity(c.case, c.quantity);
                 let own = || {
                     outcome
                         .multipliers
                         .iter()
-                        .filter(|m| m.constraint == c.quantity)
+                        .filter(|m| m.constraint == c.quantity && m.case == c.case)
                 };
-                let baseline = outcome.baseline.quantity(c.quantity);
+                let baseline = outcome.baseline.quantity(c.case, c.quantity);
                 ConstraintSummary {
                     quantity: c.quantity,
+                    case: s.cases[c.case].name.clone(),
                     max: c.max,
                     limit: c.shown_as.clone(),
                     baseline,
@@ -605,10 +638,7 @@ impl DesignSummary {
                     optimum: value,
                     verdict: value.map(|v| LimitVerdict::of(v, c.max)),
                     margin: value.map(|v| c.max - v),
-                    active: outcome
-                        .active_constraints
-                        .iter()
-                        .any(|a| a == c.quantity.name()),
+                    active: own().any(|m| m.active),
                     multiplier: own().map(|m| m.value).fold(0.0, f64::max),
                     objective_per_limit: own().map(|m| m.objective_per_limit).fold(0.0, f64::max),
                 }
@@ -628,20 +658,30 @@ impl DesignSummary {
             baseline_feasible: s.constraints.iter().all(|c| {
                 outcome
                     .baseline
-                    .quantity(c.quantity)
+                    .quantity(c.case, c.quantity)
                     .is_some_and(|b| LimitVerdict::of(b, c.max).holds())
             }),
             limit_tolerance: crate::design::status::LIMIT_TOLERANCE,
             method: outcome.method,
             objective: BTreeMap::from([(direction, name)]),
-            speeds_kmh: s.speeds_m_s.iter().map(|v| m_s_to_kmh(*v)).collect(),
+            speeds_kmh: s.speeds(0).iter().map(|v| m_s_to_kmh(*v)).collect(),
+            cases: s
+                .cases
+                .iter()
+                .zip(p.evaluator.cases())
+                .map(|(spec, case)| CaseSpecSummary {
+                    name: spec.name.clone(),
+                    regime: case.regime.name(),
+                    speeds_kmh: spec.speeds_m_s.iter().map(|v| m_s_to_kmh(*v)).collect(),
+                })
+                .collect(),
             bounds: s
                 .variables
                 .iter()
                 .map(|v| (v.key.clone(), [v.min, v.max]))
                 .collect(),
-            baseline: (&outcome.baseline).into(),
-            optimum: (&outcome.optimum).into(),
+            baseline: PointSummary::new(&outcome.baseline, &s.cases),
+            optimum: PointSummary::new(&outcome.optimum, &s.cases),
             constraints,
             active_constraints: outcome.active_constraints.clone(),
             multipliers: outcome.multipliers.clone(),

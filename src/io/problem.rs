@@ -336,7 +336,7 @@ const DEFAULT_LINE_LENGTH_M: f64 = 2000.0;
 
 /// `regime`, with `units` (from rest; a line run on a beam) or `line_length_m` (a line run on
 /// a rigid guideway, covered by whole joint pitches).
-fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, ProblemError> {
+pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, ProblemError> {
     let name = a
         .choice("regime", &["steady", "from-rest", "spectral", "line"])?
         .unwrap_or_else(|| "steady".into());

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use crate::design::problem::{EvaluationLog, Record};
+use crate::design::problem::{CaseSpec, EvaluationLog, Record};
 
 /// The replay key of a problem: FNV-1a of the tool's version, the numerics revision and the
 /// problem text, so that a solver change never replays old evaluations.
@@ -20,12 +20,12 @@ pub fn fingerprint(problem_text: &str) -> u64 {
     })
 }
 
-/// The record file's text: a header line with the fingerprint and the operating speeds, then
-/// one evaluation a line.
-pub fn evaluations_jsonl(log: &EvaluationLog, speeds_m_s: &[f64], fingerprint: u64) -> String {
+/// The record file's text: a header line with the fingerprint and the load cases (names and
+/// speeds), then one evaluation a line.
+pub fn evaluations_jsonl(log: &EvaluationLog, cases: &[CaseSpec], fingerprint: u64) -> String {
     let mut s = serde_json::json!({
         "problem_fingerprint": format!("{fingerprint:016x}"),
-        "speeds_m_s": speeds_m_s,
+        "cases": cases,
     })
     .to_string();
     s.push('\n');
@@ -63,7 +63,10 @@ mod tests {
         let log = EvaluationLog::default();
         log.insert(Record {
             variables: vec![0.8, 0.3],
-            quantities: BTreeMap::from([(Quantity::SecondaryStrokeMax, vec![0.011, 0.012])]),
+            cases: vec![BTreeMap::from([(
+                Quantity::SecondaryStrokeMax,
+                vec![0.011, 0.012],
+            )])],
             seconds: 0.5,
         });
         let fp = fingerprint("[guideway]\nspan_m = 24.858\n");
@@ -71,7 +74,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("maglev-replay-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("evaluations.jsonl");
-        let mut text = evaluations_jsonl(&log, &[100.0], fp);
+        let cases = [CaseSpec {
+            name: "baseline".into(),
+            speeds_m_s: vec![100.0],
+        }];
+        let mut text = evaluations_jsonl(&log, &cases, fp);
         text.push_str("{\"variables\": [1.0, cut short\n");
         std::fs::write(&path, text).unwrap();
         let back = read_evaluations(&path, fp).expect("same fingerprint");

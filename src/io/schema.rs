@@ -40,11 +40,21 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
             "variables",
             "constraints",
             "linear",
+            "case",
         ],
-        "design.variables" => &["key", "min", "max"],
-        "design.objective" => &["minimize", "maximize"],
-        "design.constraints" => &["quantity", "max"],
-        "design.linear" => &["terms", "max"],
+        "design.variables" => &["key", "min", "max", "source"],
+        "design.objective" => &["minimize", "maximize", "case"],
+        "design.constraints" => &["quantity", "max", "case", "source"],
+        "design.case" => &[
+            "name",
+            "regime",
+            "speeds_kmh",
+            "units",
+            "line_length_m",
+            "irregularity",
+            "alignment",
+        ],
+        "design.linear" => &["terms", "max", "source"],
         "guideway" => GUIDEWAY_KEYS,
         // The union of the three models' keys (each model refuses the others').
         "vehicle" => return [&["model"][..], TWO_STAGE_KEYS, SPRUNG_KEYS, FORCE_KEYS].concat(),
@@ -162,12 +172,13 @@ pub(crate) fn range(key: &str) -> Option<(f64, f64, &'static str)> {
         "alignment.curve.start_m" => (0.0, 1.0e5, "m"),
         "alignment.curve.length_m" => (1.0, 1.0e5, "m"),
         "alignment.curve.radius_m" => (100.0, 1.0e7, "m"),
-        "analysis.line_length_m" => (10.0, MAX_LINE_LENGTH_M, "m"),
+        "analysis.line_length_m" | "line_length_m" => (10.0, MAX_LINE_LENGTH_M, "m"),
         "analysis.speeds_kmh"
         | "analysis.report_speed_kmh"
         | "analysis.sweep.kmh_from"
         | "analysis.sweep.kmh_to"
-        | "design.speeds_kmh" => (1.0, 2000.0, "km/h"),
+        | "design.speeds_kmh"
+        | "speeds_kmh" => (1.0, 2000.0, "km/h"),
         "analysis.speeds_m_s" => (0.25, 560.0, "m/s"),
         "analysis.speed_ratios" | "analysis.sweep.ratio_from" | "analysis.sweep.ratio_to" => {
             (0.001, MAX_SPEED_RATIO, "(v/v_c)")

@@ -481,6 +481,35 @@ pub fn peaks_table(summary: &Summary, report_speed_m_s: f64) -> String {
     )
 }
 
+/// Says so, first, where the force on the guideway falls below zero. An EMS magnet only
+/// attracts: the linear model's contact holds at any force, so in such a case the magnet
+/// would have to push, and the case lies outside the model's validity.
+fn lift_off_text(summary: &Summary) -> String {
+    let below: Vec<(f64, f64, &str)> = summary
+        .cases
+        .iter()
+        .filter_map(|c| {
+            let f = c.peaks.get(Quantity::ContactForceMin)?;
+            (f < 0.0).then_some((c.speed_kmh, f, c.coupling))
+        })
+        .collect();
+    let Some(first) = below.iter().map(|b| b.0).reduce(f64::min) else {
+        return String::new();
+    };
+    let worst = below
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("not empty");
+    format!(
+        "<p class=\"bad\">Outside the model's validity: the force on the guideway falls below zero in {} case(s), from {} km/h (down to {} kN at {} km/h, {}). An attractive magnet cannot push, so the magnet would leave the guideway's control there; the linear contact of the model does not represent that, and those cases' peaks are indications only.</p>\n",
+        below.len(),
+        num(first),
+        num(worst.1 / 1e3),
+        num(worst.0),
+        worst.2
+    )
+}
+
 /// The whole analysis report. `histories` are the cases at the report speed, with histories.
 pub fn analysis_report(
     study: &Study,
@@ -530,9 +559,10 @@ pub fn analysis_report(
         )
     };
     let body = format!(
-        "<h1>{}</h1>\n<p>maglev-design {} — the models of ANL-92/19 (Cai, Chen and Rote, 1992); see docs/model.md. Coupled results solid, uncoupled dashed.</p>\n{}{}{}<h2>Against speed</h2>\n{}{ride_section}{per_unit}{histories_section}",
+        "<h1>{}</h1>\n<p>maglev-design {} — the models of ANL-92/19 (Cai, Chen and Rote, 1992); see docs/model.md. Coupled results solid, uncoupled dashed.</p>\n{}{}{}{}<h2>Against speed</h2>\n{}{ride_section}{per_unit}{histories_section}",
         esc(&summary.name),
         summary.version,
+        lift_off_text(summary),
         header(summary),
         peaks,
         super::comfort::comfort_table(study, results),

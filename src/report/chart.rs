@@ -174,6 +174,16 @@ impl Chart {
         self
     }
 
+    /// A travel limit ±`mm`, drawn at both signs and named once in the legend.
+    pub fn travel_limit(self, mm: f64) -> Self {
+        self.limit(
+            format!("travel limit ±{} mm", super::html::num(mm)),
+            mm,
+            palette::LIMIT,
+        )
+        .limit("", -mm, palette::LIMIT)
+    }
+
     /// Lets the y axis run negative (no forced zero at the bottom).
     pub fn signed(mut self) -> Self {
         self.y_from_zero = false;
@@ -444,6 +454,8 @@ fn draw_legend(
         .map(|s| (s.label.as_str(), s.color, if s.dashed { 1 } else { 0 }))
         .chain(chart.limits.iter().map(|l| (l.label.as_str(), l.color, 2)))
         .chain(chart.bands.iter().map(|b| (b.label.as_str(), b.color, 3)))
+        // An unlabelled line (the second of a ± pair) shares the legend entry of the first.
+        .filter(|(label, _, _)| !label.is_empty())
         .collect();
     let text =
         TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(HPos::Left, VPos::Center));

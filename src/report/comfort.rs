@@ -391,13 +391,7 @@ pub fn curve_stroke_chart(
         }
     }
     if let Some(limit) = travel_limit_m {
-        c = c
-            .limit(
-                format!("travel limit ±{} mm", num(limit * 1e3)),
-                limit * 1e3,
-                palette::LIMIT,
-            )
-            .limit("", -limit * 1e3, palette::LIMIT);
+        c = c.travel_limit(limit * 1e3);
     }
     report.add(&format!("{prefix}curve_strokes.svg"), &c, "The secondary stroke and the gap change along the line (realisation 0 of the roughness, if any), with the strokes the tightest vertical curve imposes once settled, m v²/(R k), so that the dynamic overshoot shows.")
 }

@@ -64,19 +64,19 @@ fn overlay(
     value: &dyn Fn(&CaseResult) -> Option<f64>,
 ) -> Chart {
     for (name, results, color) in sets(i) {
-        for coupling in [Some(Coupling::Coupled), Some(Coupling::Uncoupled)] {
+        // None: a rigid guideway or a moving force, which have no coupling.
+        for coupling in [Some(Coupling::Coupled), Some(Coupling::Uncoupled), None] {
             let pts: Vec<(f64, f64)> = results
                 .iter()
                 .filter(|r| r.coupling == coupling)
                 .filter_map(|r| value(r).map(|v| (r.speed_m_s * axis.scale, v)))
                 .collect();
             if !pts.is_empty() {
-                chart = chart.series(
-                    format!("{name}, {}", coupling_name(coupling)),
-                    pts,
-                    color,
-                    coupling == Some(Coupling::Uncoupled),
-                );
+                let label = match coupling {
+                    Some(_) => format!("{name}, {}", coupling_name(coupling)),
+                    None => name.to_string(),
+                };
+                chart = chart.series(label, pts, color, coupling == Some(Coupling::Uncoupled));
             }
         }
     }
@@ -89,7 +89,7 @@ fn limit_of(i: &DesignReportInput<'_>, quantity: Quantity) -> Option<f64> {
         .statement
         .constraints
         .iter()
-        .find(|c| c.quantity == quantity)
+        .find(|c| c.quantity == quantity && c.case == 0)
         .map(|c| c.max)
 }
 
@@ -136,6 +136,10 @@ fn history_overlay(
             );
         }
     }
+    if c.series.is_empty() {
+        // No histories (the spectral regime has none): no chart.
+        return Ok(());
+    }
     for (label, v) in limits {
         c = c.limit(label.clone(), *v, palette::LIMIT);
     }
@@ -148,16 +152,23 @@ pub fn design_report(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
     let speed = speed_section(i)?;
     let hist = history_section(i)?;
     let conv = convergence_section(design)?;
+    let curves = curve_cases(i)?;
     let outcome = i.outcome;
-    let speeds = i
-        .spec
-        .problem
-        .statement
-        .speeds_m_s
+    let statement = &i.spec.problem.statement;
+    let speeds = statement
+        .speeds(statement.objective_case)
         .iter()
         .map(|v| num(m_s_to_kmh(*v)))
         .collect::<Vec<_>>()
         .join(", ");
+    let speeds = if statement.cases.len() > 1 {
+        format!(
+            "{speeds} km/h in load case \"{}\"",
+            esc(&statement.cases[statement.objective_case].name)
+        )
+    } else {
+        format!("{speeds} km/h")
+    };
     let objective = design
         .objective
         .iter()
@@ -166,9 +177,9 @@ pub fn design_report(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         .join(", ");
     let body = format!(
         "<h1>{}</h1>\n<p>maglev-design {} — design study on the models of ANL-92/19; see docs/model.md and docs/design-studies.md. Baseline grey, optimum green; uncoupled dashed.</p>\n\
-         <h2>Design result</h2>\n{}<p>Objective: {} over {} km/h. Method: {:?}, {} iterations, {} evaluations. Status: {}.</p>\n{}\n\
-         <h2>Design variables</h2>\n{}\n<h2>Constraints</h2>\n<p>Each constraint holds at every operating speed; the value is the worst over them. The multiplier is the QP's, for the scaled row q/limit − 1; \"objective per limit\" is the objective's improvement per unit of relaxed limit.</p>\n{}\n\
-         {}<h2>Against speed</h2>\n{}<h2>Time histories at {} km/h</h2>\n{}<h2>Convergence</h2>\n{}{}",
+         <h2>Design result</h2>\n{}<p>Objective: {} over {}. Method: {:?}, {} iterations, {} evaluations. Status: {}.</p>\n{}\n\
+         <h2>Design variables</h2>\n{}\n<h2>Constraints</h2>\n<p>Each constraint holds at every speed of its load case; the value is the worst over them. The multiplier is the QP's, for the scaled row q/limit − 1; \"objective per limit\" is the objective's improvement per unit of relaxed limit.</p>\n{}\n{}{}{}\n\
+         {}<h2>Against speed</h2>\n{}{}<h2>Convergence</h2>\n{}{}",
         esc(&i.summary.name),
         i.summary.version,
         baseline_text(design),
@@ -180,15 +191,26 @@ pub fn design_report(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         status_text(&outcome.status),
         verdict(outcome),
         variables_table(i),
-        constraints_table(design),
+        constraints_table(design, i),
+        cases_section(i, design),
+        curves.figures(),
+        sickness_text(i)?,
         header(i.summary),
         speed.figures(),
-        num(m_s_to_kmh(i.study.report_speed_m_s)),
-        hist.figures(),
+        if hist.svgs.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "<h2>Time histories at {} km/h</h2>\n{}",
+                num(m_s_to_kmh(i.study.report_speed_m_s)),
+                hist.figures()
+            )
+        },
         starts_table(design),
         conv.figures()
     );
     let mut report = Report::new();
+    report.svgs.extend(curves.svgs);
     report.svgs.extend(speed.svgs);
     report.svgs.extend(hist.svgs);
     report.svgs.extend(conv.svgs);
@@ -202,50 +224,59 @@ fn speed_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
     let ride_limit = 0.05 * G_M_S2;
     let mut speed = Report::new();
     let acc_limit = acc_limit(i);
-    let c = overlay(
-        Chart::new(
-            "Peak secondary (cabin) acceleration",
-            axis.label,
-            "max |acceleration| (m/s²)",
-        ),
-        i,
-        &axis,
-        &|r| r.peaks.as_ref().and_then(|p| p.secondary_acc_max_m_s2),
-    )
-    .limit(
-        format!("limit {:.3} m/s²", acc_limit),
-        acc_limit,
-        palette::LIMIT,
-    );
-    speed.add("secondary_acc_vs_speed.svg", &c, "Peak secondary acceleration against speed, baseline and optimum; the dotted line is the ride limit.")?;
-    if i.baseline.iter().any(|r| {
-        r.peaks
-            .as_ref()
-            .and_then(|p| p.primary_acc_max_m_s2)
-            .is_some()
-    }) {
+    let has_peaks = i.baseline.iter().any(|r| r.peaks.is_some());
+    if has_peaks {
         let c = overlay(
             Chart::new(
-                "Peak primary acceleration",
+                "Peak secondary (cabin) acceleration",
                 axis.label,
                 "max |acceleration| (m/s²)",
             ),
             i,
             &axis,
-            &|r| r.peaks.as_ref().and_then(|p| p.primary_acc_max_m_s2),
+            &|r| r.peaks.as_ref().and_then(|p| p.secondary_acc_max_m_s2),
         )
-        .limit("0.05 g", ride_limit, palette::LIMIT);
+        .limit(
+            format!("limit {:.3} m/s²", acc_limit),
+            acc_limit,
+            palette::LIMIT,
+        );
+        speed.add("secondary_acc_vs_speed.svg", &c, "Peak secondary acceleration against speed, baseline and optimum; the dotted line is the ride limit.")?;
+        if i.baseline.iter().any(|r| {
+            r.peaks
+                .as_ref()
+                .and_then(|p| p.primary_acc_max_m_s2)
+                .is_some()
+        }) {
+            let c = overlay(
+                Chart::new(
+                    "Peak primary acceleration",
+                    axis.label,
+                    "max |acceleration| (m/s²)",
+                ),
+                i,
+                &axis,
+                &|r| r.peaks.as_ref().and_then(|p| p.primary_acc_max_m_s2),
+            )
+            .limit("0.05 g", ride_limit, palette::LIMIT);
+            speed.add(
+                "primary_acc_vs_speed.svg",
+                &c,
+                "Peak primary acceleration against speed.",
+            )?;
+        }
+    }
+    comfort_overlays(&mut speed, i, &axis)?;
+    if !has_peaks {
+        return Ok(speed);
+    }
+    if i.study.system.guideway.beam().is_some() {
         speed.add(
-            "primary_acc_vs_speed.svg",
-            &c,
-            "Peak primary acceleration against speed.",
+            "midspan_deflection_vs_speed.svg",
+            &deflection_chart(i, &axis),
+            "Largest midspan deflection against speed, baseline and optimum.",
         )?;
     }
-    speed.add(
-        "midspan_deflection_vs_speed.svg",
-        &deflection_chart(i, &axis),
-        "Largest midspan deflection against speed, baseline and optimum.",
-    )?;
     let w = i.study.system.vehicle.weight_n();
     let c = overlay(
         Chart::new(
@@ -286,6 +317,152 @@ fn speed_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         )?;
     }
     Ok(speed)
+}
+
+/// a_w and Wz against speed, baseline and optimum, on their scales (the design's own case).
+fn comfort_overlays(
+    speed: &mut Report,
+    i: &DesignReportInput<'_>,
+    axis: &SpeedAxis,
+) -> Result<(), ReportError> {
+    let sys = &i.study.system;
+    let value = |q: Quantity| move |r: &CaseResult| q.value(&r.view(sys));
+    if !i
+        .baseline
+        .iter()
+        .any(|r| value(Quantity::ComfortWkRms)(r).is_some())
+    {
+        return Ok(());
+    }
+    let c = overlay(
+        Chart::new(
+            "Ride comfort: a_w (ISO 2631-1, Wk)",
+            axis.label,
+            "a_w (m/s²)",
+        ),
+        i,
+        axis,
+        &value(Quantity::ComfortWkRms),
+    );
+    speed.add("comfort_wk_vs_speed.svg", &c, "The Wk-weighted r.m.s. cabin acceleration a_w against speed, baseline and optimum, in the design's own operating case.")?;
+    let c = overlay(
+        Chart::new("Sperling ride index Wz", axis.label, "Wz"),
+        i,
+        axis,
+        &value(Quantity::SperlingWz),
+    )
+    .limit(
+        "Wz 2.5: more pronounced, not unpleasant",
+        2.5,
+        palette::FAMILY[3],
+    )
+    .limit(
+        "Wz 3: strong, irregular, still tolerable",
+        3.0,
+        palette::LIMIT,
+    );
+    speed.add(
+        "sperling_vs_speed.svg",
+        &c,
+        "Sperling's Wz against speed, baseline and optimum.",
+    )
+}
+
+/// Load case `c` of design `x` at speed `v`, with histories and records (for reports).
+fn run_case_at(
+    i: &DesignReportInput<'_>,
+    c: usize,
+    x: &[f64],
+    v: f64,
+) -> Result<(crate::physics::System, CaseResult), ReportError> {
+    let p = &i.spec.problem;
+    let system = p.evaluator.case_system(x, c)?;
+    let study = Study {
+        name: String::new(),
+        system: system.clone(),
+        couplings: vec![p.evaluator.coupling()],
+        regime: p.evaluator.cases()[c].regime,
+        contact_velocity: i.study.contact_velocity,
+        resolution: i.study.resolution,
+        speeds_m_s: vec![v],
+        time_histories: true,
+        report_speed_m_s: v,
+        speed_ratio_axis: false,
+    };
+    let coupling = system
+        .guideway
+        .beam()
+        .is_some()
+        .then_some(p.evaluator.coupling());
+    let r = study.run_case(coupling, v)?;
+    Ok((system, r))
+}
+
+/// For each load case with vertical curves: the strokes along the line at its top speed, the
+/// baseline's and the optimum's, with the case's travel limit.
+fn curve_cases(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
+    let mut out = Report::new();
+    let p = &i.spec.problem;
+    for (c, (spec, case)) in p
+        .statement
+        .cases
+        .iter()
+        .zip(p.evaluator.cases())
+        .enumerate()
+    {
+        let curved = case
+            .excitation
+            .as_ref()
+            .is_some_and(|e| e.alignment.is_some());
+        if !curved {
+            continue;
+        }
+        let v = spec.speeds_m_s.iter().copied().fold(0.0, f64::max);
+        let limit = p
+            .statement
+            .constraints
+            .iter()
+            .find(|k| k.case == c && k.quantity == Quantity::SecondaryStrokeMax)
+            .map(|k| k.max);
+        let mut chart = Chart::new(
+            format!(
+                "Secondary stroke along the line, load case \"{}\", at {} km/h",
+                spec.name,
+                num(m_s_to_kmh(v))
+            ),
+            "position along the line (m)",
+            "y_s − y_p (mm)",
+        )
+        .signed();
+        for (name, x, color) in [
+            ("baseline", p.statement.baseline(), palette::BASELINE),
+            (
+                "optimum",
+                i.outcome.optimum_values.clone(),
+                palette::OPTIMUM,
+            ),
+        ] {
+            let (_, r) = run_case_at(i, c, &x, v)?;
+            if let Some(rec) = &r.record {
+                let pts: Vec<(f64, f64)> = rec
+                    .secondary_stroke_m
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| (v * k as f64 * rec.dt_s, s * 1e3))
+                    .collect();
+                chart = chart.series(name, pts, color, false);
+            }
+        }
+        if let Some(l) = limit {
+            chart = chart.travel_limit(l * 1e3);
+        }
+        out.add(
+            &format!("case_{}_strokes.svg", spec.name.replace(|ch: char| !ch.is_ascii_alphanumeric(), "_")),
+            &chart,
+            "The secondary (cabin suspension) stroke along the line of this load case, baseline and optimum, with the travel limit the case sets: the curve's entry makes it overshoot its settled value m_s v²/(R k_s).",
+        )?;
+    }
+    Ok(out)
 }
 
 /// The cabin acceleration limit of the study, m/s² (the report's 0.05 g if it sets none).
@@ -365,17 +542,19 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         &[],
         "Primary acceleration over the steady crossing.",
     )?;
-    history_overlay(
-        &mut hist,
-        i,
-        "history_deflection.svg",
-        "Midspan deflection at the design speed",
-        "deflection (mm)",
-        &|h| (&h.midspan_deflection_m, h.t_s.len()),
-        1e3,
-        &[],
-        "Deflection at x = L/2 over two unit lengths of load travel.",
-    )?;
+    if i.study.system.guideway.beam().is_some() {
+        history_overlay(
+            &mut hist,
+            i,
+            "history_deflection.svg",
+            "Midspan deflection at the design speed",
+            "deflection (mm)",
+            &|h| (&h.midspan_deflection_m, h.t_s.len()),
+            1e3,
+            &[],
+            "Deflection at x = L/2 over two unit lengths of load travel.",
+        )?;
+    }
     history_overlay(
         &mut hist,
         i,
@@ -455,6 +634,14 @@ fn variables_table(i: &DesignReportInput<'_>) -> String {
         .map(|(v, (_, x))| {
             let frac = ((x - v.min) / (v.max - v.min)).clamp(0.0, 1.0);
             let at = !(1e-4..=1.0 - 1e-4).contains(&frac);
+            // Where a variable ends on a bound, what the bound stands for.
+            let stands_for = match (&v.source, at) {
+                (Some(s), _) => esc(s),
+                (None, true) => {
+                    "<b class=\"bad\">the problem file gives no reason for this bound</b>".into()
+                }
+                (None, false) => "–".into(),
+            };
             let bar = format!(
                 "<span class=\"bar\"><span class=\"{}\" style=\"left: {:.1}%\"></span></span>{}",
                 if at { "at" } else { "" },
@@ -471,21 +658,31 @@ fn variables_table(i: &DesignReportInput<'_>) -> String {
                 num(*x),
                 format!("[{}, {}]", num(v.min), num(v.max)),
                 bar,
+                stands_for,
             ]
         })
         .collect();
     table(
-        &["variable", "baseline", "optimum", "bounds", "position"],
+        &[
+            "variable",
+            "baseline",
+            "optimum",
+            "bounds",
+            "position",
+            "what the bounds stand for",
+        ],
         &rows,
     )
 }
 
-/// Each limit: baseline, optimum, margin and what it costs.
-fn constraints_table(design: &DesignSummary) -> String {
+/// Each limit: its case, baseline, optimum, margin, what it costs and its source.
+fn constraints_table(design: &DesignSummary, i: &DesignReportInput<'_>) -> String {
+    let statement = &i.spec.problem.statement;
     let rows: Vec<Vec<String>> = design
         .constraints
         .iter()
-        .map(|c| {
+        .zip(&statement.constraints)
+        .map(|(c, con)| {
             let value = |x: Option<f64>| x.map_or("–".to_string(), |v| shown(c.quantity, v));
             let margin = match c.verdict {
                 Some(LimitVerdict::Active) => "active (at the limit)".to_string(),
@@ -503,6 +700,7 @@ fn constraints_table(design: &DesignSummary) -> String {
             };
             vec![
                 esc(c.quantity.name()),
+                esc(&c.case),
                 baseline,
                 value(c.optimum),
                 esc(&c.limit),
@@ -514,12 +712,16 @@ fn constraints_table(design: &DesignSummary) -> String {
                 },
                 num(c.multiplier),
                 num(c.objective_per_limit),
+                con.source
+                    .as_deref()
+                    .map_or_else(|| "<b class=\"bad\">no source given</b>".to_string(), esc),
             ]
         })
         .collect();
-    table(
+    let mut out = table(
         &[
             "quantity",
+            "load case",
             "baseline",
             "optimum",
             "limit",
@@ -527,8 +729,190 @@ fn constraints_table(design: &DesignSummary) -> String {
             "",
             "multiplier",
             "objective per limit",
+            "source",
         ],
         &rows,
+    );
+    out.push_str(&linear_rows_text(i));
+    out
+}
+
+/// The exact linear rows, with their sources and whether the optimum lies on them.
+fn linear_rows_text(i: &DesignReportInput<'_>) -> String {
+    let statement = &i.spec.problem.statement;
+    if statement.linear.is_empty() {
+        return String::new();
+    }
+    let rows: Vec<Vec<String>> = statement
+        .linear
+        .iter()
+        .enumerate()
+        .map(|(k, row)| {
+            let terms: Vec<String> = row
+                .terms
+                .iter()
+                .map(|(j, c)| format!("{} · {}", num(*c), esc(&statement.variables[*j].key)))
+                .collect();
+            let active = i
+                .outcome
+                .active_constraints
+                .iter()
+                .any(|a| a == &format!("linear[{k}]"));
+            vec![
+                format!("{} ≤ {}", terms.join(" + "), num(row.max)),
+                if active {
+                    "<b>active</b>".into()
+                } else {
+                    "inactive".into()
+                },
+                row.source
+                    .as_deref()
+                    .map_or_else(|| "<b class=\"bad\">no source given</b>".to_string(), esc),
+            ]
+        })
+        .collect();
+    format!(
+        "<p>Exact linear rows on the variables:</p>\n{}",
+        table(&["row", "at the optimum", "source"], &rows)
+    )
+}
+
+/// The load cases, and each one's values at the baseline and the optimum.
+fn cases_section(i: &DesignReportInput<'_>, design: &DesignSummary) -> String {
+    let p = &i.spec.problem;
+    if p.statement.cases.len() < 2 {
+        return String::new();
+    }
+    let mut rows = Vec::new();
+    for (k, (spec, case)) in p
+        .statement
+        .cases
+        .iter()
+        .zip(p.evaluator.cases())
+        .enumerate()
+    {
+        let speeds: Vec<String> = spec
+            .speeds_m_s
+            .iter()
+            .map(|v| num(m_s_to_kmh(*v)))
+            .collect();
+        let excitation = match &case.excitation {
+            None => "the problem's own".to_string(),
+            Some(e) => {
+                let mut parts = Vec::new();
+                if let Some(r) = &e.roughness {
+                    parts.push(r.describe());
+                }
+                if let Some(a) = &e.alignment {
+                    parts.push(a.describe());
+                }
+                if let Some(m) = &e.measured {
+                    parts.push(m.describe());
+                }
+                if e.irregularity.is_some() {
+                    parts.push("a per-span irregularity".into());
+                }
+                if parts.is_empty() {
+                    "none (a level, smooth line)".into()
+                } else {
+                    parts.join("; ")
+                }
+            }
+        };
+        let values = |pt: &crate::io::output::PointSummary| -> String {
+            let map = if k == 0 {
+                Some(&pt.quantities)
+            } else {
+                pt.cases.get(&spec.name)
+            };
+            map.map(|m| {
+                m.iter()
+                    .map(|(q, v)| format!("{} {}", esc(q.name()), shown(*q, *v)))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            })
+            .unwrap_or_else(|| "–".into())
+        };
+        rows.push(vec![
+            esc(&spec.name),
+            case.regime.name().to_string(),
+            speeds.join(", "),
+            esc(&excitation),
+            values(&design.baseline),
+            values(&design.optimum),
+        ]);
+    }
+    format!(
+        "<h2>Load cases</h2>\n<p>Each constraint and the objective hold in the load case they name; \"baseline\" is the design's own operating case. Values are the worst over each case's speeds.</p>\n{}",
+        text_table(
+            &[
+                "case",
+                "regime",
+                "speeds (km/h)",
+                "excitation",
+                "baseline",
+                "optimum"
+            ],
+            &rows
+        )
+    )
+}
+
+/// The share of the cabin's mean-square acceleration in 0.1-0.5 Hz above which the report says
+/// that a design moves the cabin into the band where people get sick.
+const SICKNESS_SHARE: f64 = 0.01;
+
+/// Says so when the optimum moves the cabin's energy towards the 0.1-0.5 Hz band where
+/// people get motion sick (ISO 2631-1 Annex D): when its Wf-weighted r.m.s. and its share of
+/// the mean square in that band both exceed the baseline's, in the objective's load case at
+/// its top speed.
+fn sickness_text(i: &DesignReportInput<'_>) -> Result<String, ReportError> {
+    let s = &i.spec.problem.statement;
+    let c = s.objective_case;
+    let v = s.speeds(c).iter().copied().fold(0.0, f64::max);
+    let at = |x: &[f64]| -> Result<Option<(f64, f64)>, ReportError> {
+        let (system, r) = run_case_at(i, c, x, v)?;
+        let wf = Quantity::MotionSicknessWfRms.value(&r.view(&system));
+        let share = r.ride.as_ref().map(|r| r.sickness_band_fraction);
+        Ok(wf.zip(share))
+    };
+    let (Some((wf_b, share_b)), Some((wf_o, share_o))) =
+        (at(&s.baseline())?, at(&i.outcome.optimum_values)?)
+    else {
+        return Ok(String::new());
+    };
+    let case = esc(&s.cases[c].name);
+    let v = num(m_s_to_kmh(v));
+    // Wf's band share says whether the energy really moved: a larger Wf r.m.s. with the band
+    // still under 1 % of the mean square is more vibration overall, not a softer cabin.
+    let dose = |wf: f64| (num(wf * 60.0), num(wf * 60.0 / 3.0));
+    Ok(
+        if wf_o > wf_b && share_o > share_b && share_o >= SICKNESS_SHARE {
+            format!(
+                "<p class=\"bad\">Motion sickness: the optimum moves the cabin's motion towards 0.1-0.5 Hz, where people get sick (ISO 2631-1 Annex D): in load case \"{case}\" at {v} km/h its Wf-weighted r.m.s. is {} m/s² against the baseline's {} ({} % of the cabin's mean-square acceleration in 0.1-0.5 Hz against {} %). Over an hour that is a dose of {} m/s^1.5 (K_m = 1/3: about {} % of unadapted adults may vomit).</p>",
+                num(wf_o),
+                num(wf_b),
+                num(100.0 * share_o),
+                num(100.0 * share_b),
+                dose(wf_o).0,
+                dose(wf_o).1
+            )
+        } else if wf_o > wf_b {
+            let (d, p) = dose(wf_o);
+            format!(
+                "<p>Motion sickness: in load case \"{case}\" at {v} km/h the optimum's Wf-weighted r.m.s. is {} m/s² against the baseline's {}, but 0.1-0.5 Hz holds only {} % of the cabin's mean-square acceleration (baseline {} %): the cabin is not moved into the band where people get sick (ISO 2631-1 Annex D). Over an hour the dose is {d} m/s^1.5 (K_m = 1/3: about {p} % of unadapted adults may vomit).</p>",
+                num(wf_o),
+                num(wf_b),
+                num(100.0 * share_o),
+                num(100.0 * share_b),
+            )
+        } else {
+            format!(
+                "<p>Motion sickness: in load case \"{case}\" at {v} km/h the optimum's Wf-weighted r.m.s. is {} m/s² against the baseline's {}: it moves no energy into 0.1-0.5 Hz (ISO 2631-1 Annex D).</p>",
+                num(wf_o),
+                num(wf_b)
+            )
+        },
     )
 }
 

@@ -82,18 +82,28 @@ impl LineSpectrum {
     }
 }
 
+thread_local! {
+    /// Each thread's planner: it keeps the plans it has made, so transforms of a size seen
+    /// before (every spectral line of a case has the same) cost no planning.
+    static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
+        std::cell::RefCell::new(FftPlanner::new());
+}
+
 /// The discrete Fourier transform X_m = Σ x_k e^{−2πi mk/N}.
 pub fn fft(samples: &[f64]) -> Vec<Complex<f64>> {
     let mut buf: Vec<Complex<f64>> = samples.iter().map(|&x| Complex::new(x, 0.0)).collect();
-    FftPlanner::new()
-        .plan_fft_forward(buf.len())
-        .process(&mut buf);
+    fft_in_place(&mut buf);
     buf
+}
+
+/// The forward transform of a complex sequence, in place.
+pub fn fft_in_place(buf: &mut [Complex<f64>]) {
+    let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(buf.len()));
+    plan.process(buf);
 }
 
 /// The inverse transform without the 1/N factor: x_k = Σ X_m e^{+2πi mk/N}.
 pub fn ifft_unscaled(spectrum: &mut [Complex<f64>]) {
-    FftPlanner::new()
-        .plan_fft_inverse(spectrum.len())
-        .process(spectrum);
+    let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_inverse(spectrum.len()));
+    plan.process(spectrum);
 }

@@ -1,38 +1,90 @@
-//! Evaluating designs: the system of a design from the factory, the steady state at every
-//! operating speed on time grids fixed for the whole study, and the independent dense-grid
-//! re-check on the adaptive grid.
+//! Evaluating designs: the system of a design from the factory, each load case at its speeds on
+//! time grids fixed for the whole study, and the independent dense-grid re-check on the
+//! adaptive grid.
 
-use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::log::Record;
+use super::log::{CaseValues, Record};
 use super::statement::{Constraint, Variable};
 use crate::design::status::LimitVerdict;
 use crate::physics::System;
 use crate::physics::crossing::{ContactVelocity, Coupling, Resolution};
-use crate::physics::regime::{Analysis, steady_state, time_steps};
-use crate::study::{CaseView, Quantity, Ride};
+use crate::physics::excitation::{Alignment, Irregularity, MeasuredProfile, Roughness};
+use crate::physics::regime::{Analysis, time_steps};
+use crate::physics::vehicle::Vehicle;
+use crate::study::{CaseResult, Quantity, Regime, Study};
 use crate::units::m_s_to_kmh;
 
 /// Builds the physical system of a design (variables in physical units).
 pub type SystemFactory = Box<dyn Fn(&[f64]) -> crate::Result<System> + Send + Sync>;
 
-/// Evaluates designs at the operating speeds.
+/// What a load case runs on: its own excitation, which replaces the design's.
+#[derive(Clone, Debug, Default)]
+pub struct Excitation {
+    /// A per-span irregularity.
+    pub irregularity: Option<Arc<dyn Irregularity>>,
+    /// Random roughness.
+    pub roughness: Option<Roughness>,
+    /// A measured profile.
+    pub measured: Option<Arc<MeasuredProfile>>,
+    /// Vertical curves.
+    pub alignment: Option<Alignment>,
+}
+
+impl Excitation {
+    /// The system with this excitation in place of its own.
+    pub fn apply(&self, mut system: System) -> System {
+        system.irregularity = self.irregularity.clone();
+        system.roughness = self.roughness;
+        system.measured = self.measured.clone();
+        system.alignment = self.alignment.clone();
+        system
+    }
+}
+
+/// A load case: a regime at its speeds, on the design's excitation or on its own.
+#[derive(Clone, Debug)]
+pub struct LoadCase {
+    /// How it is analysed.
+    pub regime: Regime,
+    /// Its speeds, m/s.
+    pub speeds_m_s: Vec<f64>,
+    /// Its own excitation (exactly what it names); `None` keeps the design's (the baseline
+    /// case).
+    pub excitation: Option<Excitation>,
+}
+
+impl LoadCase {
+    /// The design's system as this case runs it.
+    fn system(&self, design: System) -> System {
+        match &self.excitation {
+            Some(e) => e.apply(design),
+            None => design,
+        }
+    }
+}
+
+/// One case of a dense re-check: the system, the speeds and their results.
+type DenseRun = (System, Vec<f64>, Vec<CaseResult>);
+
+/// Evaluates designs in their load cases.
 pub struct Evaluator {
     factory: SystemFactory,
-    speeds_m_s: Vec<f64>,
+    cases: Vec<LoadCase>,
     coupling: Coupling,
     contact_velocity: ContactVelocity,
-    /// Fixed time steps per unit for each operating speed.
-    steps: Vec<usize>,
+    /// Per case, fixed time steps per unit for each of its speeds.
+    steps: Vec<Vec<usize>>,
 }
 
 /// The verdict of the dense re-evaluation of a design.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FeasibilityCheck {
-    /// The speeds of the re-check, km/h.
+    /// The speeds of the re-check, km/h (of the baseline case's; a line case is re-run at its
+    /// own speeds).
     pub speeds_kmh: Vec<f64>,
     /// Whether every constraint holds (to `LIMIT_TOLERANCE`) at every one of them.
     pub feasible: bool,
@@ -45,6 +97,8 @@ pub struct FeasibilityCheck {
 pub struct WorstValue {
     /// The quantity.
     pub quantity: Quantity,
+    /// Its load case.
+    pub case: usize,
     /// Its worst value.
     pub value: f64,
     /// Where, km/h.
@@ -56,14 +110,14 @@ pub struct WorstValue {
 }
 
 impl Evaluator {
-    /// Fixes the time grids: each speed gets the largest step count that the baseline, each
-    /// variable alone at its bounds, and all variables at their lower and at their upper
+    /// Fixes the time grids: each (case, speed) gets the largest step count that the baseline,
+    /// each variable alone at its bounds, and all variables at their lower and at their upper
     /// bounds need, so that the responses are smooth in the variables and finite differences
     /// are meaningful.
     pub fn new(
         factory: SystemFactory,
         variables: &[Variable],
-        speeds_m_s: Vec<f64>,
+        cases: Vec<LoadCase>,
         coupling: Coupling,
         contact_velocity: ContactVelocity,
     ) -> crate::Result<Self> {
@@ -83,25 +137,39 @@ impl Evaluator {
             contact_velocity,
             ..Analysis::default()
         };
-        let mut steps = vec![0usize; speeds_m_s.len()];
+        let mut steps: Vec<Vec<usize>> =
+            cases.iter().map(|c| vec![0; c.speeds_m_s.len()]).collect();
         for c in &corners {
-            let system = factory(c)?;
-            for (i, v) in speeds_m_s.iter().enumerate() {
-                steps[i] = steps[i].max(time_steps(&system, *v, &analysis)?);
+            let design = factory(c)?;
+            for (case, s) in cases.iter().zip(&mut steps) {
+                let system = case.system(design.clone());
+                for (i, v) in case.speeds_m_s.iter().enumerate() {
+                    s[i] = s[i].max(time_steps(&system, *v, &analysis)?);
+                }
             }
         }
         Ok(Evaluator {
             factory,
-            speeds_m_s,
+            cases,
             coupling,
             contact_velocity,
             steps,
         })
     }
 
-    /// The system of a design (physical values).
+    /// The system of a design (physical values), on its own excitation.
     pub fn system(&self, x: &[f64]) -> crate::Result<System> {
         (self.factory)(x)
+    }
+
+    /// The system of a design as load case `case` runs it.
+    pub fn case_system(&self, x: &[f64], case: usize) -> crate::Result<System> {
+        Ok(self.cases[case].system((self.factory)(x)?))
+    }
+
+    /// The load cases.
+    pub fn cases(&self) -> &[LoadCase] {
+        &self.cases
     }
 
     /// The coupling the design is evaluated with.
@@ -109,98 +177,125 @@ impl Evaluator {
         self.coupling
     }
 
-    /// The quantities of a design at every operating speed, on the fixed grids.
-    pub fn evaluate(&self, x: &[f64], quantities: &[Quantity]) -> crate::Result<Record> {
+    /// One case of a design at one speed: a study of that speed alone, on a fixed grid
+    /// (`steps`) or the adaptive one.
+    fn run(
+        &self,
+        system: &System,
+        regime: Regime,
+        speed_m_s: f64,
+        steps: Option<usize>,
+    ) -> crate::Result<CaseResult> {
+        let coupleable =
+            system.guideway.beam().is_some() && !matches!(system.vehicle, Vehicle::MovingForce(_));
+        let study = Study {
+            name: String::new(),
+            system: system.clone(),
+            couplings: vec![self.coupling],
+            regime,
+            contact_velocity: self.contact_velocity,
+            resolution: Resolution {
+                steps_per_unit: steps,
+                ..Resolution::default()
+            },
+            speeds_m_s: vec![speed_m_s],
+            time_histories: false,
+            report_speed_m_s: speed_m_s,
+            speed_ratio_axis: false,
+        };
+        study.run_case(coupleable.then_some(self.coupling), speed_m_s)
+    }
+
+    /// The quantities of a design in every case that needs some, at its speeds, on the fixed
+    /// grids. `quantities[c]` are case c's.
+    pub fn evaluate(&self, x: &[f64], quantities: &[Vec<Quantity>]) -> crate::Result<Record> {
         let start = std::time::Instant::now();
-        let system = (self.factory)(x)?;
-        let per_speed: Vec<(crate::Peaks, Ride)> = self
-            .speeds_m_s
+        let design = (self.factory)(x)?;
+        let systems: Vec<System> = self
+            .cases
+            .iter()
+            .map(|c| c.system(design.clone()))
+            .collect();
+        let tasks: Vec<(usize, usize)> = self
+            .cases
+            .iter()
+            .enumerate()
+            .filter(|(c, _)| !quantities[*c].is_empty())
+            .flat_map(|(c, case)| (0..case.speeds_m_s.len()).map(move |i| (c, i)))
+            .collect();
+        let results: Vec<CaseResult> = tasks
             .par_iter()
-            .zip(&self.steps)
-            .map(|(v, steps)| {
-                let analysis = Analysis {
-                    coupling: self.coupling,
-                    contact_velocity: self.contact_velocity,
-                    resolution: Resolution {
-                        steps_per_unit: Some(*steps),
-                        ..Resolution::default()
-                    },
-                    ..Analysis::default()
-                };
-                steady_state(&system, *v, &analysis)
-                    .map(|s| (s.peaks, Ride::from_record(&s.record)))
+            .map(|&(c, i)| {
+                let case = &self.cases[c];
+                self.run(
+                    &systems[c],
+                    case.regime,
+                    case.speeds_m_s[i],
+                    Some(self.steps[c][i]),
+                )
             })
             .collect::<crate::Result<_>>()?;
-        let mut values = BTreeMap::new();
-        for &q in quantities {
-            let at_speeds: Vec<f64> = per_speed
-                .iter()
-                .zip(&self.speeds_m_s)
-                .map(|((p, ride), v)| {
-                    q.value(&CaseView {
-                        system: &system,
-                        speed_m_s: *v,
-                        peaks: Some(p),
-                        ride: Some(ride),
-                        spread: None,
-                    })
-                    .unwrap_or(f64::NAN)
-                })
-                .collect();
-            values.insert(q, at_speeds);
+        let mut cases: Vec<CaseValues> = vec![CaseValues::new(); self.cases.len()];
+        for (&(c, _), r) in tasks.iter().zip(&results) {
+            for &q in &quantities[c] {
+                let v = q.value(&r.view(&systems[c])).unwrap_or(f64::NAN);
+                cases[c].entry(q).or_default().push(v);
+            }
         }
         Ok(Record {
             variables: x.to_vec(),
-            quantities: values,
+            cases,
             seconds: start.elapsed().as_secs_f64(),
         })
     }
 
-    /// Re-evaluates a design on `points` speeds spanning the operating envelope (plus the
-    /// operating speeds), with the default adaptive time grid, independent of the
-    /// optimisation's fixed grid.
+    /// The speeds of the dense re-check of a case: `points` speeds spanning its envelope plus
+    /// its own; a line case's own speeds only (each is a set of realisations of a long run).
+    fn dense_speeds(&self, case: usize, points: usize) -> Vec<f64> {
+        let c = &self.cases[case];
+        if matches!(c.regime, Regime::Line { .. }) || c.speeds_m_s.len() < 2 {
+            return c.speeds_m_s.clone();
+        }
+        let (lo, hi) = c
+            .speeds_m_s
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
+        (0..points)
+            .map(|i| lo + (hi - lo) * i as f64 / (points.max(2) - 1) as f64)
+            .chain(c.speeds_m_s.iter().copied())
+            .collect()
+    }
+
+    /// Re-evaluates a design, independent of the optimisation's fixed grid: every constrained
+    /// case at `points` speeds spanning its envelope (plus its own speeds), on the default
+    /// adaptive time grid.
     pub fn dense_check(
         &self,
         x: &[f64],
         constraints: &[Constraint],
         points: usize,
     ) -> crate::Result<FeasibilityCheck> {
-        let system = self.system(x)?;
-        let (lo, hi) = self
-            .speeds_m_s
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
-        let speeds: Vec<f64> = (0..points)
-            .map(|i| lo + (hi - lo) * i as f64 / (points.max(2) - 1) as f64)
-            .chain(self.speeds_m_s.iter().copied())
-            .collect();
-        let analysis = Analysis {
-            coupling: self.coupling,
-            contact_velocity: self.contact_velocity,
-            ..Analysis::default()
-        };
-        let peaks: Vec<(crate::Peaks, Ride)> = speeds
-            .par_iter()
-            .map(|v| {
-                steady_state(&system, *v, &analysis)
-                    .map(|s| (s.peaks, Ride::from_record(&s.record)))
-            })
-            .collect::<crate::Result<_>>()?;
+        let design = self.system(x)?;
+        let mut used: Vec<usize> = constraints.iter().map(|c| c.case).collect();
+        used.sort();
+        used.dedup();
+        let mut per_case: Vec<Option<DenseRun>> = (0..self.cases.len()).map(|_| None).collect();
+        for &c in &used {
+            let system = self.cases[c].system(design.clone());
+            let speeds = self.dense_speeds(c, points);
+            let results: Vec<CaseResult> = speeds
+                .par_iter()
+                .map(|v| self.run(&system, self.cases[c].regime, *v, None))
+                .collect::<crate::Result<_>>()?;
+            per_case[c] = Some((system, speeds, results));
+        }
         let mut feasible = true;
         let mut worst = Vec::new();
         for con in constraints {
+            let (system, speeds, results) = per_case[con.case].as_ref().expect("run above");
             let (mut w, mut at) = (f64::NEG_INFINITY, 0.0);
-            for ((p, ride), v) in peaks.iter().zip(&speeds) {
-                let q = con
-                    .quantity
-                    .value(&CaseView {
-                        system: &system,
-                        speed_m_s: *v,
-                        peaks: Some(p),
-                        ride: Some(ride),
-                        spread: None,
-                    })
-                    .unwrap_or(f64::NAN);
+            for (r, v) in results.iter().zip(speeds) {
+                let q = con.quantity.value(&r.view(system)).unwrap_or(f64::NAN);
                 // A NaN quantity counts as the worst (and so as infeasible).
                 if q.is_nan() || q > w {
                     (w, at) = (q, *v);
@@ -210,14 +305,21 @@ impl Evaluator {
             feasible &= verdict.holds();
             worst.push(WorstValue {
                 quantity: con.quantity,
+                case: con.case,
                 value: w,
                 speed_kmh: m_s_to_kmh(at),
                 limit: con.max,
                 verdict,
             });
         }
+        let speeds_kmh = per_case
+            .first()
+            .and_then(|c| c.as_ref())
+            .or_else(|| per_case.iter().flatten().next())
+            .map(|(_, s, _)| s.iter().map(|v| m_s_to_kmh(*v)).collect())
+            .unwrap_or_default();
         Ok(FeasibilityCheck {
-            speeds_kmh: speeds.iter().map(|v| m_s_to_kmh(*v)).collect(),
+            speeds_kmh,
             feasible,
             worst,
         })

@@ -10,41 +10,49 @@ use serde::{Deserialize, Serialize};
 
 use crate::study::Quantity;
 
-/// One evaluation: the variables and, per operating speed, every quantity the study needs.
+/// One load case's quantities: each one's value at each of the case's speeds (NaN where a
+/// model has none).
+pub type CaseValues = BTreeMap<Quantity, Vec<f64>>;
+
+/// One evaluation: the variables and, per load case and speed, every quantity the study needs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Record {
     /// The design, in physical units.
     pub variables: Vec<f64>,
-    /// Each quantity's value at each operating speed (NaN where a model has none).
-    pub quantities: BTreeMap<Quantity, Vec<f64>>,
+    /// Per load case (in the statement's order), its quantities at its speeds.
+    pub cases: Vec<CaseValues>,
     /// Wall time of the evaluation, s.
     pub seconds: f64,
 }
 
 impl Record {
-    /// The largest value of `q` over the speeds (−∞ if the record lacks it).
-    pub fn worst(&self, q: Quantity) -> f64 {
-        self.quantities.get(&q).map_or(f64::NEG_INFINITY, |v| {
-            v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-        })
+    /// The largest value of `q` over the speeds of `case` (−∞ if the record lacks it).
+    pub fn worst(&self, case: usize, q: Quantity) -> f64 {
+        self.at_speeds(case, q)
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
-    /// The values of `q` at each speed (empty if the record lacks it).
-    pub fn at_speeds(&self, q: Quantity) -> &[f64] {
-        self.quantities.get(&q).map_or(&[], |v| v.as_slice())
+    /// The values of `q` at each speed of `case` (empty if the record lacks it).
+    pub fn at_speeds(&self, case: usize, q: Quantity) -> &[f64] {
+        self.cases
+            .get(case)
+            .and_then(|c| c.get(&q))
+            .map_or(&[], |v| v.as_slice())
     }
 }
 
-/// What a study's records look like: their number of variables, their quantities and their
-/// number of speeds.
+/// What a study's records look like: their number of variables, and per load case its
+/// quantities and its number of speeds.
 #[derive(Clone, Copy, Debug)]
 pub struct RecordShape<'a> {
     /// Design variables.
     pub dim: usize,
-    /// The quantities each record must hold.
-    pub quantities: &'a [Quantity],
-    /// Operating speeds.
-    pub speeds: usize,
+    /// Per case, the quantities each record must hold.
+    pub quantities: &'a [Vec<Quantity>],
+    /// Per case, its speeds.
+    pub speeds: &'a [usize],
 }
 
 impl RecordShape<'_> {
@@ -52,10 +60,16 @@ impl RecordShape<'_> {
     pub fn fits(&self, r: &Record) -> bool {
         r.variables.len() == self.dim
             && r.variables.iter().all(|v| v.is_finite())
+            && r.cases.len() == self.quantities.len()
             && self
                 .quantities
                 .iter()
-                .all(|q| r.quantities.get(q).is_some_and(|v| v.len() == self.speeds))
+                .zip(self.speeds)
+                .zip(&r.cases)
+                .all(|((qs, n), values)| {
+                    qs.iter()
+                        .all(|q| values.get(q).is_some_and(|v| v.len() == *n))
+                })
     }
 }
 
@@ -144,7 +158,10 @@ mod tests {
     fn record(x: f64, q: f64) -> Record {
         Record {
             variables: vec![x, 1.0],
-            quantities: BTreeMap::from([(Quantity::SecondaryAccMaxG, vec![q, 2.0 * q])]),
+            cases: vec![BTreeMap::from([(
+                Quantity::SecondaryAccMaxG,
+                vec![q, 2.0 * q],
+            )])],
             seconds: 0.0,
         }
     }
@@ -171,16 +188,15 @@ mod tests {
         all.push(odd);
         // A record missing a value at a speed does not fit either.
         let mut short = record(0.5, 5.0);
-        short
-            .quantities
+        short.cases[0]
             .get_mut(&Quantity::SecondaryAccMaxG)
             .unwrap()
             .pop();
         all.push(short);
         let shape = RecordShape {
             dim: 2,
-            quantities: &[Quantity::SecondaryAccMaxG],
-            speeds: 2,
+            quantities: &[vec![Quantity::SecondaryAccMaxG]],
+            speeds: &[2],
         };
         assert_eq!(log.replay(all, &shape), 2);
         log.insert(record(0.4, 4.0));
@@ -190,7 +206,7 @@ mod tests {
         assert_eq!(
             log.get(&[0.1, 1.0])
                 .unwrap()
-                .worst(Quantity::SecondaryAccMaxG),
+                .worst(0, Quantity::SecondaryAccMaxG),
             2.0
         );
     }
@@ -205,7 +221,8 @@ mod tests {
         );
         let back: Record = serde_json::from_str(&text).unwrap();
         assert_eq!(back, r);
-        assert_eq!(back.at_speeds(Quantity::SecondaryAccMaxG), &[0.25, 0.5]);
-        assert!(back.at_speeds(Quantity::PrimaryAccMax).is_empty());
+        assert_eq!(back.at_speeds(0, Quantity::SecondaryAccMaxG), &[0.25, 0.5]);
+        assert!(back.at_speeds(0, Quantity::PrimaryAccMax).is_empty());
+        assert!(back.at_speeds(1, Quantity::SecondaryAccMaxG).is_empty());
     }
 }

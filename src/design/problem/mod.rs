@@ -2,8 +2,10 @@
 //! constraints over an operating speed envelope, as a smooth NLP.
 //!
 //! - Variables are scaled to [0, 1] by their bounds.
-//! - Every constraint holds at every speed: one smooth row per (constraint, speed), scaled by
-//!   its limit, `q(x, v_i)/limit − 1 ≤ 0`. No non-smooth max over speeds.
+//! - Each constraint and the objective name a load case (a regime at its speeds, on the
+//!   design's excitation or its own); the design's own operating case is case 0.
+//! - Every constraint holds at every speed of its case: one smooth row per (constraint,
+//!   speed), scaled by its limit, `q(x, v_i)/limit − 1 ≤ 0`. No non-smooth max over speeds.
 //! - An objective that is a quantity (a maximum over the speeds) is put in epigraph form: an
 //!   extra variable t (in units of the baseline value) with `q(x, v_i)/scale − t ≤ 0`.
 //! - Each speed uses a fixed number of time steps during the optimisation (the largest the
@@ -17,9 +19,9 @@ mod evaluator;
 mod log;
 mod statement;
 
-pub use evaluator::{Evaluator, FeasibilityCheck, SystemFactory, WorstValue};
-pub use log::{EvaluationLog, Record, RecordShape};
-pub use statement::{Constraint, LinearRow, Objective, Statement, Variable};
+pub use evaluator::{Evaluator, Excitation, FeasibilityCheck, LoadCase, SystemFactory, WorstValue};
+pub use log::{CaseValues, EvaluationLog, Record, RecordShape};
+pub use statement::{CaseSpec, Constraint, LinearRow, Objective, Statement, Variable};
 
 use super::nlp::{Evaluation, Linear, Nlp};
 use crate::error::Error;
@@ -48,7 +50,9 @@ impl DesignProblem {
             objective_scale: 1.0,
         };
         if let Objective::MinimizeQuantity(q) = &p.statement.objective {
-            let worst = p.record(&p.statement.baseline())?.worst(*q);
+            let worst = p
+                .record(&p.statement.baseline())?
+                .worst(p.statement.objective_case, *q);
             p.objective_scale = if worst.abs() > 1e-300 {
                 worst.abs()
             } else {
@@ -76,12 +80,18 @@ impl DesignProblem {
     /// Seeds the log with earlier evaluations that fit this study; returns how many.
     pub fn replay(&self, records: Vec<Record>) -> usize {
         let quantities = self.statement.quantities();
+        let speeds: Vec<usize> = self
+            .statement
+            .cases
+            .iter()
+            .map(|c| c.speeds_m_s.len())
+            .collect();
         self.log.replay(
             records,
             &RecordShape {
                 dim: self.statement.variables.len(),
                 quantities: &quantities,
-                speeds: self.statement.speeds_m_s.len(),
+                speeds: &speeds,
             },
         )
     }
@@ -108,8 +118,7 @@ impl Nlp for DesignProblem {
         u
     }
     fn inequalities(&self) -> usize {
-        let s = &self.statement;
-        (s.constraints.len() + usize::from(s.has_epigraph())) * s.speeds_m_s.len()
+        self.statement.rows()
     }
     fn linear(&self) -> Vec<Linear> {
         let n = self.dim();
@@ -140,7 +149,7 @@ impl Nlp for DesignProblem {
         if let Objective::MinimizeQuantity(q) = &s.objective {
             let nv = s.variables.len();
             let x = s.physical(&u[..nv]);
-            let t = self.record(&x)?.worst(*q) / self.objective_scale;
+            let t = self.record(&x)?.worst(s.objective_case, *q) / self.objective_scale;
             u.truncate(nv);
             u.push(t);
         }
@@ -154,14 +163,14 @@ impl Nlp for DesignProblem {
         let r = self.record(&x)?;
         let mut c = Vec::with_capacity(self.inequalities());
         for con in &s.constraints {
-            for v in r.at_speeds(con.quantity) {
+            for v in r.at_speeds(con.case, con.quantity) {
                 c.push(v / con.max - 1.0);
             }
         }
         let f = match &s.objective {
             Objective::MinimizeQuantity(q) => {
                 let t = u[nv];
-                for v in r.at_speeds(*q) {
+                for v in r.at_speeds(s.objective_case, *q) {
                     c.push(v / self.objective_scale - t);
                 }
                 t

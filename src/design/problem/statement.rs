@@ -18,6 +18,8 @@ pub struct Variable {
     pub max: f64,
     /// The baseline problem's value.
     pub baseline: f64,
+    /// What the bounds stand for, as the problem file states it (`source`).
+    pub source: Option<String>,
 }
 
 /// What the study optimises.
@@ -31,15 +33,19 @@ pub enum Objective {
     MaximizeVariable(usize),
 }
 
-/// quantity ≤ max at every operating speed.
+/// quantity ≤ max at every speed of its load case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Constraint {
     /// The limited quantity.
     pub quantity: Quantity,
+    /// The load case it applies to (an index into `Statement::cases`).
+    pub case: usize,
     /// The limit, in the quantity's unit.
     pub max: f64,
     /// The limit as the problem file gives it, for reports (`L/3800`, or the number).
     pub shown_as: String,
+    /// Where the limit comes from, as the problem file states it (`source`).
+    pub source: Option<String>,
 }
 
 /// Σ coefficient · variable ≤ max, in physical units.
@@ -49,6 +55,18 @@ pub struct LinearRow {
     pub terms: Vec<(usize, f64)>,
     /// The right-hand side.
     pub max: f64,
+    /// Where the row comes from, as the problem file states it (`source`).
+    pub source: Option<String>,
+}
+
+/// A load case as the statement sees it: its name and its speeds (what it computes is the
+/// evaluator's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseSpec {
+    /// Its name in the problem file (`baseline` for the design's own operating case).
+    pub name: String,
+    /// Its speeds, m/s.
+    pub speeds_m_s: Vec<f64>,
 }
 
 /// The statement of a design study.
@@ -58,12 +76,14 @@ pub struct Statement {
     pub variables: Vec<Variable>,
     /// What is optimised.
     pub objective: Objective,
-    /// The limits, each at every operating speed.
+    /// The load case of a quantity objective (an index into `cases`).
+    pub objective_case: usize,
+    /// The limits, each at every speed of its case.
     pub constraints: Vec<Constraint>,
     /// Exact linear rows on the variables.
     pub linear: Vec<LinearRow>,
-    /// The operating speeds, m/s.
-    pub speeds_m_s: Vec<f64>,
+    /// The load cases: the design's own operating case first, then those the problem names.
+    pub cases: Vec<CaseSpec>,
 }
 
 impl Statement {
@@ -72,15 +92,42 @@ impl Statement {
         matches!(self.objective, Objective::MinimizeQuantity(_))
     }
 
-    /// The quantities every evaluation must compute: the constrained ones and the objective.
-    pub fn quantities(&self) -> Vec<Quantity> {
-        let mut q: Vec<Quantity> = self.constraints.iter().map(|c| c.quantity).collect();
-        if let Objective::MinimizeQuantity(o) = &self.objective {
-            q.push(*o);
+    /// The quantities every evaluation must compute, per load case: the constrained ones and
+    /// the objective (a case nothing refers to computes nothing).
+    pub fn quantities(&self) -> Vec<Vec<Quantity>> {
+        let mut q: Vec<Vec<Quantity>> = vec![Vec::new(); self.cases.len()];
+        for c in &self.constraints {
+            q[c.case].push(c.quantity);
         }
-        q.sort();
-        q.dedup();
+        if let Objective::MinimizeQuantity(o) = &self.objective {
+            q[self.objective_case].push(*o);
+        }
+        for list in &mut q {
+            list.sort();
+            list.dedup();
+        }
         q
+    }
+
+    /// The speeds of a load case, m/s.
+    pub fn speeds(&self, case: usize) -> &[f64] {
+        &self.cases[case].speeds_m_s
+    }
+
+    /// The nonlinear rows: every constraint at each speed of its case, then the epigraph at
+    /// each speed of the objective's case.
+    pub fn rows(&self) -> usize {
+        let limits: usize = self
+            .constraints
+            .iter()
+            .map(|c| self.speeds(c.case).len())
+            .sum();
+        let epigraph = if self.has_epigraph() {
+            self.speeds(self.objective_case).len()
+        } else {
+            0
+        };
+        limits + epigraph
     }
 
     /// The baseline design, in physical units.
@@ -110,7 +157,7 @@ impl Statement {
     /// quantity, or the variable.
     pub fn objective_value(&self, x: &[f64], r: &Record) -> f64 {
         match &self.objective {
-            Objective::MinimizeQuantity(q) => r.worst(*q),
+            Objective::MinimizeQuantity(q) => r.worst(self.objective_case, *q),
             Objective::MinimizeVariable(j) | Objective::MaximizeVariable(j) => x[*j],
         }
     }
@@ -138,9 +185,13 @@ impl Statement {
         }
     }
 
-    /// Index of the nonlinear row for (constraint j, speed i).
+    /// Index of the nonlinear row for (constraint j, speed i of its case).
     pub fn row(&self, constraint: usize, speed: usize) -> usize {
-        constraint * self.speeds_m_s.len() + speed
+        let before: usize = self.constraints[..constraint]
+            .iter()
+            .map(|c| self.speeds(c.case).len())
+            .sum();
+        before + speed
     }
 
     /// The objective's unit: the quantity's, or the variable key's (read from its suffix).

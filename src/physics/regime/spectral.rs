@@ -29,7 +29,7 @@ use crate::physics::excitation::{Profile, Roughness, log_quadrature};
 use crate::physics::response::CabinSpectra;
 use crate::physics::vehicle::VehicleState;
 use crate::signal::LineSpectrum;
-use crate::signal::spectrum::fft;
+use crate::signal::spectrum::fft_in_place;
 
 /// How a spectral case was computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -68,8 +68,10 @@ pub struct Spectral {
 /// closed form is cheap, so enough for the sharpest suspension resonance a design may reach
 /// (ζ = 0.05, a relative width of 10 %, against panels of ln(80)/96 = 4.6 %).
 const RIGID_PANELS: usize = 96;
-/// Ω panels on a flexible guideway: each node costs two crossings.
-const FLOQUET_PANELS: usize = 24;
+/// Ω panels on a flexible guideway: each node costs two crossings. 12 panels (48 lines) give a_w
+/// within 2e-5 and the r.m.s. strokes within 1e-3 of 48 panels for TR06 at 200 and 400 km/h,
+/// baseline and softest suspension (measured; docs/performance.md).
+const FLOQUET_PANELS: usize = 12;
 
 /// The stationary spectra of the vehicle's signals over `roughness` at `speed_m_s`.
 pub fn spectral(
@@ -225,6 +227,8 @@ fn floquet_lines(
         forcing: 1.0,
     }];
     let mut parts = Vec::with_capacity(2);
+    let mut demodulate = vec![Complex::new(0.0, 0.0); n];
+    let mut p_t = vec![rustfft::num_complex::Complex::new(0.0, 0.0); n];
     for &(omega, weight) in nodes {
         parts.clear();
         for sine in [false, true] {
@@ -249,46 +253,51 @@ fn floquet_lines(
         };
         let density = roughness.spectrum.density(omega) * weight;
         let w = omega * speed_m_s;
+        // e^{−iωt_k}, once for the four channels (by rotation, renormalised every 64 steps).
+        let step = Complex::from_polar(1.0, -w * cr.dt_s);
+        let mut turn = Complex::new(1.0, 0.0);
+        for (k, slot) in demodulate.iter_mut().enumerate() {
+            if k % 64 == 0 {
+                turn = Complex::from_polar(1.0, -w * k as f64 * cr.dt_s);
+            }
+            *slot = turn;
+            turn *= step;
+        }
         for (ch, target) in out.channels_mut().into_iter().enumerate() {
-            let p_t: Vec<Complex<f64>> = (0..n)
-                .map(|k| {
-                    let mut r = Complex::new(parts[0].1[ch][k], parts[1].1[ch][k]);
-                    for j in 0..nz {
-                        r += z[j] * hom[j][ch][k];
-                    }
-                    r * Complex::from_polar(1.0, -w * k as f64 * cr.dt_s)
-                })
-                .collect();
-            add_bloch_lines(target, &p_t, w, t_unit, density);
+            for k in 0..n {
+                let mut r = Complex::new(parts[0].1[ch][k], parts[1].1[ch][k]);
+                for j in 0..nz {
+                    r += z[j] * hom[j][ch][k];
+                }
+                p_t[k] = rustfft::num_complex::Complex::new(0.0, 0.0) + to_fft(r * demodulate[k]);
+            }
+            add_bloch_lines(target, &mut p_t, w, t_unit, density);
         }
     }
     Ok((out, n))
 }
 
-/// The Fourier lines P_m of one period of p(t) (N samples), each at |Ωv/2π + m'/T| with mean
-/// square S dΩ |P_m|²; lines below 1e-12 of the largest are dropped (they change no r.m.s.
-/// value in its twelfth digit and would only slow the weighting).
+/// nalgebra's complex number as rustfft's (the same num-complex type under two paths).
+fn to_fft(c: Complex<f64>) -> rustfft::num_complex::Complex<f64> {
+    rustfft::num_complex::Complex::new(c.re, c.im)
+}
+
+/// The Fourier lines P_m of one period of p(t) (N samples, transformed in place), each at
+/// |Ωv/2π + m'/T| with mean square S dΩ |P_m|²; lines below 1e-12 of the largest are dropped
+/// (they change no r.m.s. value in its twelfth digit and would only slow the weighting).
 fn add_bloch_lines(
     target: &mut LineSpectrum,
-    p_t: &[Complex<f64>],
+    p_t: &mut [rustfft::num_complex::Complex<f64>],
     w: f64,
     t_unit: f64,
     density: f64,
 ) {
     let n = p_t.len();
-    let re: Vec<f64> = p_t.iter().map(|c| c.re).collect();
-    let im: Vec<f64> = p_t.iter().map(|c| c.im).collect();
-    // The transform of a complex sequence from those of its parts: X = F(re) + i F(im).
-    let (fr, fi) = (fft(&re), fft(&im));
+    fft_in_place(p_t);
     let scale = 1.0 / (n as f64 * n as f64);
-    let power: Vec<f64> = (0..n)
-        .map(|m| {
-            let x = Complex::new(fr[m].re - fi[m].im, fr[m].im + fi[m].re);
-            x.norm_sqr() * scale
-        })
-        .collect();
-    let largest = power.iter().copied().fold(0.0, f64::max);
-    for (m, pw) in power.into_iter().enumerate() {
+    let largest = p_t.iter().map(|x| x.norm_sqr()).fold(0.0, f64::max) * scale;
+    for (m, x) in p_t.iter().enumerate() {
+        let pw = x.norm_sqr() * scale;
         if pw <= 1e-12 * largest {
             continue;
         }
