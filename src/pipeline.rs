@@ -73,9 +73,13 @@ fn design_progress(p: &DesignProblem, hook: &std::sync::Arc<DesignIteration>) ->
     let hook = hook.clone();
     std::sync::Arc::new(move |iteration: u64, kv: &argmin::core::KV| {
         let get = |k: &str| kv.get(k).and_then(|v| v.get_float()).unwrap_or(f64::NAN);
+        // A start's closing call carries no iterate (its KV is empty): nothing to report.
+        let Some(objective) = kv.get("objective").and_then(|v| v.get_float()) else {
+            return;
+        };
         hook(&DesignProgress {
             iteration,
-            objective: statement.objective_from_scaled(get("objective"), scale),
+            objective: statement.objective_from_scaled(objective, scale),
             name: name.clone(),
             unit,
             worst_violation: get("max_violation"),

@@ -526,6 +526,7 @@ fn bad_input_exits_2_and_names_the_key() {
             "analysis.speed_axis",
         ),
     ];
+    same_as_the_shared_suite(&cases);
     for (name, text, key) in cases {
         let o = check_text(name, &text);
         let err = String::from_utf8_lossy(&o.stderr);
@@ -539,6 +540,26 @@ fn bad_input_exits_2_and_names_the_key() {
             "{name}: message does not name the file: {err}"
         );
     }
+}
+
+/// The bad-input suite is shared with the Python bindings' tests (python/tests), which read it
+/// from `tests/bad_inputs.json`: that file must be this table. `MAGLEV_BLESS=1 cargo test
+/// --test cli bad_input` writes it after a change to the table.
+fn same_as_the_shared_suite(cases: &[(&str, String, &str)]) {
+    let table: Vec<serde_json::Value> = cases
+        .iter()
+        .map(|(name, text, key)| serde_json::json!({ "name": name, "text": text, "names": key }))
+        .collect();
+    let text = serde_json::to_string_pretty(&table).unwrap() + "\n";
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs.json");
+    if std::env::var_os("MAGLEV_BLESS").is_some() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    let shared = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        shared == text,
+        "tests/bad_inputs.json is not this suite: run `MAGLEV_BLESS=1 cargo test --test cli bad_input`"
+    );
 }
 
 #[test]

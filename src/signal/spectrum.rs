@@ -3,8 +3,11 @@
 //! lines of one period), the spectral regime exactly (the band's quadrature lines), a line run
 //! by the periodogram of its record. Weighted r.m.s. values follow from any of them alike.
 
-use rustfft::FftPlanner;
+use std::collections::HashMap;
+use std::sync::Arc;
+
 use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
 
 /// Mean-square lines: `mean_square[i]` of the signal's mean square sits at `f_hz[i]`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -82,11 +85,34 @@ impl LineSpectrum {
     }
 }
 
+/// Plans by (length, forward).
+type Plans = HashMap<(usize, bool), Arc<dyn Fft<f64>>>;
+
 thread_local! {
-    /// Each thread's planner: it keeps the plans it has made, so transforms of a size seen
-    /// before (every spectral line of a case has the same) cost no planning.
-    static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
-        std::cell::RefCell::new(FftPlanner::new());
+    /// Each thread's plans, by (length, direction). Every plan is made by a fresh planner: a
+    /// planner that has made other plans reuses them as parts, so the same length could get
+    /// another algorithm (and results differing in the last bit) depending on what the thread
+    /// transformed before. Made fresh, a length always gets the same plan, in any process.
+    static PLANS: std::cell::RefCell<Plans> =
+        std::cell::RefCell::new(HashMap::new());
+}
+
+/// The plan for `len` points, forward or inverse.
+fn plan(len: usize, forward: bool) -> Arc<dyn Fft<f64>> {
+    PLANS.with(|plans| {
+        plans
+            .borrow_mut()
+            .entry((len, forward))
+            .or_insert_with(|| {
+                let mut planner = FftPlanner::new();
+                if forward {
+                    planner.plan_fft_forward(len)
+                } else {
+                    planner.plan_fft_inverse(len)
+                }
+            })
+            .clone()
+    })
 }
 
 /// The discrete Fourier transform X_m = Σ x_k e^{−2πi mk/N}.
@@ -98,12 +124,10 @@ pub fn fft(samples: &[f64]) -> Vec<Complex<f64>> {
 
 /// The forward transform of a complex sequence, in place.
 pub fn fft_in_place(buf: &mut [Complex<f64>]) {
-    let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(buf.len()));
-    plan.process(buf);
+    plan(buf.len(), true).process(buf);
 }
 
 /// The inverse transform without the 1/N factor: x_k = Σ X_m e^{+2πi mk/N}.
 pub fn ifft_unscaled(spectrum: &mut [Complex<f64>]) {
-    let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_inverse(spectrum.len()));
-    plan.process(spectrum);
+    plan(spectrum.len(), false).process(spectrum);
 }

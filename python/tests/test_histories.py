@@ -1,0 +1,60 @@
+"""The histories' arrays have the documented shapes and units."""
+
+import numpy as np
+import pytest
+
+import maglev_design as md
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def result():
+    return md.load(ROOT / "problems" / "report_baseline.toml").run()
+
+
+def test_every_case_with_time_histories_has_its_arrays(result):
+    kept = [h for h in result.histories if h.source == "case"]
+    # time_histories = true: one history per case (2 speeds × 2 couplings).
+    assert sorted(h.case for h in kept) == list(range(len(result.cases)))
+    for h in kept:
+        c = result.cases[h.case]
+        assert h.coupling == c["coupling"] and h.speed_kmh == pytest.approx(c["speed_kmh"])
+        n, m = len(h.t_s), h.crossing_samples
+        assert 0 < m < n
+        for name in ("t_s", "xi_v", "midspan_deflection_m"):
+            assert getattr(h, name).shape == (n,) and getattr(h, name).dtype == np.float64
+        assert h.second_midspan_deflection_m.shape == (0,), "a single span"
+        for name in md.History.ARRAYS[4:]:
+            assert getattr(h, name).shape == (m,), name
+        # Units: t in s from entry and ξ_v = v t / L, both increasing.
+        assert h.t_s[0] == 0.0 and np.all(np.diff(h.t_s) > 0)
+        v = c["speed_m_s"]
+        span = result.derived["span_m"]
+        assert np.allclose(h.xi_v, v * h.t_s / span, atol=1e-6)
+        # The history's extremes are the case's peaks (m/s², m, N), which the core refines
+        # between samples: the sampled maximum is below the peak and within the refinement.
+        for array, key in [
+            (h.secondary_acc_m_s2, "secondary_acc_max_m_s2"),
+            (h.primary_acc_m_s2, "primary_acc_max_m_s2"),
+            (h.contact_force_N, "contact_force_max_N"),
+            (h.midspan_deflection_m, "midspan_deflection_max_m"),
+        ]:
+            sampled = np.max(np.abs(array)) if key.endswith("acc_max_m_s2") else np.max(array)
+            assert sampled <= c[key] * (1 + 1e-9)
+            assert sampled >= c[key] * (1 - 2e-3), key
+
+
+def test_the_report_speed_histories_come_first(result):
+    report = [h for h in result.histories if h.source == "report"]
+    assert {h.coupling for h in report} == {"coupled", "uncoupled"}
+    top = max(c["speed_kmh"] for c in result.cases)
+    assert all(h.speed_kmh == pytest.approx(top) for h in report)
+
+
+def test_a_column_is_one_key_over_the_cases(result):
+    acc = result.column("secondary_acc_max_g", coupling="coupled")
+    assert acc.shape == (2,)
+    assert list(acc) == [
+        c["secondary_acc_max_g"] for c in result.cases if c["coupling"] == "coupled"
+    ]
+    assert np.isnan(result.column("second_midspan_deflection_max_m")).all()
