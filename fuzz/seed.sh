@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
-# Seeds the fuzzers' corpora from the shipped problems and a committed report's evaluation
-# log. The corpora grow under fuzz/corpus/ (not committed); run from the repository root.
+# Seeds the fuzzers' corpora from the committed seed corpus (fuzz/seeds/: the shipped problems,
+# the head of each design study's evaluation log, a profile CSV). The corpora grow under
+# fuzz/corpus/ (not committed). `fuzz/seed.sh --refresh` first rebuilds fuzz/seeds/ from
+# problems/ and the evaluation logs under reports/ (run a design study first to have them).
 set -euo pipefail
 cd "$(dirname "$0")"
-mkdir -p corpus/problem_reader corpus/design_reader corpus/evaluations_reader
-for p in ../problems/*.toml; do
-    cp "$p" corpus/problem_reader/
-    cp "$p" corpus/design_reader/
+if [ "${1:-}" = "--refresh" ]; then
+    rm -rf seeds/problem_reader seeds/design_reader seeds/evaluations_reader
+    mkdir -p seeds/problem_reader seeds/design_reader seeds/evaluations_reader
+    for p in ../problems/*.toml; do
+        cp "$p" seeds/problem_reader/
+        cp "$p" seeds/design_reader/
+    done
+    for log in ../reports/*/evaluations.jsonl; do
+        [ -f "$log" ] && head -n 3 "$log" > "seeds/evaluations_reader/$(basename "$(dirname "$log")").jsonl"
+    done
+fi
+for target in problem_reader design_reader evaluations_reader profile_csv; do
+    mkdir -p "corpus/$target"
+    cp seeds/$target/* "corpus/$target/"
 done
-for log in ../reports/*/evaluations.jsonl; do
-    [ -f "$log" ] && head -n 3 "$log" > "corpus/evaluations_reader/$(basename "$(dirname "$log")").jsonl"
-done
-mkdir -p corpus/profile_csv
-printf 'x_m, y_m\n0.0, 0.0\n1.0, 0.001\n2.0, -0.0005\n' > corpus/profile_csv/seed.csv
-echo "seeded: $(ls corpus/problem_reader | wc -l) problems"
+echo "seeded: $(ls corpus/problem_reader | wc -l) problem inputs"
