@@ -92,7 +92,8 @@ class Case(Mapping):
 class History:
     """A time history as numpy arrays, in SI units.
 
-    ``t_s``, ``xi_v`` (load position over span), ``midspan_deflection_m`` and
+    ``t_s``, ``x_m`` (the load's position from the unit's start, v·t), ``xi_v`` (x over the
+    span), ``midspan_deflection_m`` and
     ``second_midspan_deflection_m`` (empty on a single span) cover two unit lengths of load
     travel: shape (n,). The vehicle series cover the crossing, the first ``crossing_samples``
     times: ``contact_deflection_m``, ``contact_velocity_m_s``, ``primary_acc_m_s2``,
@@ -103,6 +104,7 @@ class History:
 
     ARRAYS = (
         "t_s",
+        "x_m",
         "xi_v",
         "midspan_deflection_m",
         "second_midspan_deflection_m",

@@ -383,6 +383,9 @@ impl RunResult {
                 maglev_design::io::output::coupling_name(r.coupling),
             )?;
             d.set_item("speed_kmh", maglev_design::m_s_to_kmh(r.speed_m_s))?;
+            // The load's position along the unit, m (x = v t from entry).
+            let x: Vec<f64> = h.t_s.iter().map(|t| r.speed_m_s * t).collect();
+            d.set_item("x_m", x.into_pyarray(py))?;
             out.push(d);
             Ok(())
         };

@@ -21,16 +21,17 @@ def test_every_case_with_time_histories_has_its_arrays(result):
         assert h.coupling == c["coupling"] and h.speed_kmh == pytest.approx(c["speed_kmh"])
         n, m = len(h.t_s), h.crossing_samples
         assert 0 < m < n
-        for name in ("t_s", "xi_v", "midspan_deflection_m"):
+        for name in ("t_s", "x_m", "xi_v", "midspan_deflection_m"):
             assert getattr(h, name).shape == (n,) and getattr(h, name).dtype == np.float64
         assert h.second_midspan_deflection_m.shape == (0,), "a single span"
-        for name in md.History.ARRAYS[4:]:
+        for name in md.History.ARRAYS[5:]:
             assert getattr(h, name).shape == (m,), name
         # Units: t in s from entry and ξ_v = v t / L, both increasing.
         assert h.t_s[0] == 0.0 and np.all(np.diff(h.t_s) > 0)
         v = c["speed_m_s"]
         span = result.derived["span_m"]
         assert np.allclose(h.xi_v, v * h.t_s / span, atol=1e-6)
+        assert np.allclose(h.x_m, h.xi_v * span, atol=1e-5 * span)
         # The history's extremes are the case's peaks (m/s², m, N), which the core refines
         # between samples: the sampled maximum is below the peak and within the refinement.
         for array, key in [
