@@ -1,5 +1,5 @@
 //! `report.html` for an analysis problem: derived quantities, peaks against speed, and the
-//! steady-state time histories at the highest speed.
+//! time histories at the report speed.
 
 use crate::G_M_S2;
 use crate::io::output::{Summary, coupling_name};
@@ -139,7 +139,7 @@ pub fn speed_charts(
             |r| Quantity::SecondaryAccMax.value(&r.view(&study.system)),
         )
         .limit("0.05 g ride limit", ride_limit, palette::LIMIT);
-        report.add(&format!("{prefix}secondary_acc_vs_speed.svg"), &c, "Peak secondary acceleration over the steady crossing against speed; the dotted line is the report's 0.05 g ride criterion.")?;
+        report.add(&format!("{prefix}secondary_acc_vs_speed.svg"), &c, &format!("Peak secondary acceleration over {} against speed; the dotted line is the report's 0.05 g ride criterion.", crossing_phrase(study.regime)))?;
     }
     if results.iter().any(|r| {
         Quantity::PrimaryAccMax
@@ -234,6 +234,57 @@ fn deflection_chart(
     report.add(&format!("{prefix}midspan_deflection_vs_speed.svg"), &c, "Largest midspan deflection from entry until the load has travelled two unit lengths, against speed.")
 }
 
+/// What a case's peaks and histories run over, in words, by regime.
+pub fn crossing_phrase(regime: Regime) -> &'static str {
+    match regime {
+        Regime::Steady => "the steady crossing",
+        Regime::FromRest { .. } => "the run from rest",
+        Regime::Line { .. } => "the line run",
+        Regime::Spectral => "the stationary ride",
+    }
+}
+
+/// The midspans' deflection histories (the second midspan on two spans), over two unit
+/// lengths of load travel.
+fn deflection_history_chart(
+    hist: &[(&CaseResult, &History)],
+    title: String,
+    x_label: &str,
+    xi: &dyn Fn(&History, usize) -> Vec<f64>,
+) -> Chart {
+    let mut c = Chart::new(title, x_label, "deflection (mm)").signed();
+    for (case, h) in hist {
+        let (color, dashed) = style(case.coupling);
+        let x = xi(h, h.t_s.len());
+        c = c.series(
+            format!("x = L/2, {}", coupling_name(case.coupling)),
+            x.iter()
+                .copied()
+                .zip(h.midspan_deflection_m.iter().map(|w| w * 1e3))
+                .collect(),
+            color,
+            dashed,
+        );
+        if !h.second_midspan_deflection_m.is_empty() {
+            let color = if dashed {
+                palette::FAMILY[3]
+            } else {
+                palette::FAMILY[2]
+            };
+            c = c.series(
+                format!("x = 1.5 L, {}", coupling_name(case.coupling)),
+                x.iter()
+                    .copied()
+                    .zip(h.second_midspan_deflection_m.iter().map(|w| w * 1e3))
+                    .collect(),
+                color,
+                dashed,
+            );
+        }
+    }
+    c
+}
+
 /// Time-history charts of the cases given (one per coupling, same speed).
 pub fn history_charts(
     report: &mut Report,
@@ -268,39 +319,9 @@ pub fn history_charts(
     };
     let x_label = "load position ξ_v = vt/L";
 
-    let mut c = Chart::new(title("Midspan deflection"), x_label, "deflection (mm)").signed();
     // A rigid guideway does not deflect: no deflection chart.
-    let beam = study.system.guideway.beam().is_some();
-    for (case, h) in hist.iter().filter(|_| beam) {
-        let (color, dashed) = style(case.coupling);
-        let x = xi(h, h.t_s.len());
-        c = c.series(
-            format!("x = L/2, {}", coupling_name(case.coupling)),
-            x.iter()
-                .copied()
-                .zip(h.midspan_deflection_m.iter().map(|w| w * 1e3))
-                .collect(),
-            color,
-            dashed,
-        );
-        if !h.second_midspan_deflection_m.is_empty() {
-            let color = if dashed {
-                palette::FAMILY[3]
-            } else {
-                palette::FAMILY[2]
-            };
-            c = c.series(
-                format!("x = 1.5 L, {}", coupling_name(case.coupling)),
-                x.iter()
-                    .copied()
-                    .zip(h.second_midspan_deflection_m.iter().map(|w| w * 1e3))
-                    .collect(),
-                color,
-                dashed,
-            );
-        }
-    }
-    if beam {
+    if study.system.guideway.beam().is_some() {
+        let c = deflection_history_chart(&hist, title("Midspan deflection"), x_label, &xi);
         report.add(&format!("{prefix}history_deflection.svg"), &c, "Deflection at the midspans while the load crosses the unit and while the unit vibrates freely after it has left (two unit lengths of travel).")?;
     }
 
@@ -337,7 +358,7 @@ pub fn history_charts(
         report.add(
             &format!("{prefix}history_secondary_acc.svg"),
             &c,
-            "Secondary (cabin) acceleration over the steady crossing, with ±0.05 g.",
+            &format!("Secondary (cabin) acceleration over the crossing ({regime}), with ±0.05 g."),
         )?;
     }
     if two_stage {
@@ -347,7 +368,7 @@ pub fn history_charts(
         report.add(
             &format!("{prefix}history_primary_acc.svg"),
             &c,
-            "Primary acceleration over the steady crossing.",
+            &format!("Primary acceleration over the crossing ({regime})."),
         )?;
     }
     let c = series_chart("Contact force", "force on the guideway (kN)", 1e-3, &|h| {
@@ -356,7 +377,7 @@ pub fn history_charts(
     report.add(
         &format!("{prefix}history_contact_force.svg"),
         &c,
-        "Force on the guideway over the steady crossing.",
+        &format!("Force on the guideway over the crossing ({regime})."),
     )?;
     if suspended {
         let c = series_chart("Gap variation", "y_p + u (mm)", 1e3, &|h| {

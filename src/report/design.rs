@@ -515,6 +515,7 @@ fn deflection_chart(i: &DesignReportInput<'_>, axis: &SpeedAxis) -> Chart {
 /// The histories at the report (design) speed, baseline and optimum.
 fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
     let mut hist = Report::new();
+    let over = super::analysis::crossing_phrase(i.study.regime);
     let acc_limit = acc_limit(i);
     let acc_lims = vec![
         ("+limit".to_string(), acc_limit),
@@ -529,7 +530,7 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         &|h| (&h.secondary_acc_m_s2, h.crossing_samples),
         1.0,
         &acc_lims,
-        "Secondary acceleration over the steady crossing (coupled), baseline and optimum.",
+        &format!("Secondary acceleration over {over} (coupled), baseline and optimum."),
     )?;
     history_overlay(
         &mut hist,
@@ -540,7 +541,7 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         &|h| (&h.primary_acc_m_s2, h.crossing_samples),
         1.0,
         &[],
-        "Primary acceleration over the steady crossing.",
+        &format!("Primary acceleration over {over}."),
     )?;
     if i.study.system.guideway.beam().is_some() {
         history_overlay(
@@ -564,7 +565,7 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         &|h| (&h.contact_force_n, h.crossing_samples),
         1e-3,
         &[],
-        "Force on the guideway over the steady crossing.",
+        &format!("Force on the guideway over {over}."),
     )?;
     history_overlay(
         &mut hist,
@@ -575,7 +576,7 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
         &|h| (&h.primary_stroke_m, h.crossing_samples),
         1e3,
         &[],
-        "Primary suspension stroke over the steady crossing.",
+        &format!("Primary suspension stroke over {over}."),
     )?;
     Ok(hist)
 }
