@@ -158,8 +158,60 @@ fn to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     ))
 }
 
-/// A progress event: builds the dict handed to the callback.
-type Event<'a> = Box<dyn FnOnce(Python<'_>) -> PyResult<Bound<'_, PyDict>> + 'a>;
+/// A run's progress, handed to a Python callback as dicts. The callback runs with the GIL
+/// taken for the call; its first exception is kept and raised when the run is done.
+struct Progress {
+    callback: Option<Py<PyAny>>,
+    failure: Mutex<Option<PyErr>>,
+}
+
+impl Progress {
+    /// Calls the callback with a dict of `kind` and what `fill` adds.
+    fn send(&self, kind: &str, fill: impl FnOnce(&Bound<'_, PyDict>) -> PyResult<()>) {
+        let Some(cb) = &self.callback else { return };
+        Python::attach(|py| {
+            let d = PyDict::new(py);
+            let r = d
+                .set_item("kind", kind)
+                .and_then(|_| fill(&d))
+                .and_then(|_| cb.call1(py, (d,)).map(|_| ()));
+            if let Err(e) = r {
+                self.failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
+            }
+        });
+    }
+
+    /// A finished case.
+    fn case(&self, study: &str, done: usize, total: usize) {
+        self.send("case", |d| {
+            d.set_item("study", study)?;
+            d.set_item("done", done)?;
+            d.set_item("total", total)
+        })
+    }
+
+    /// An SQP iteration, in the objective's own unit.
+    fn iteration(&self, p: &DesignProgress) {
+        self.send("iteration", |d| {
+            d.set_item("iteration", p.iteration)?;
+            d.set_item("objective", p.objective)?;
+            d.set_item("name", &p.name)?;
+            d.set_item("unit", p.unit)?;
+            d.set_item("worst_violation", p.worst_violation)
+        })
+    }
+
+    /// The callback's first exception, if it raised one.
+    fn finish(self) -> PyResult<()> {
+        match self.failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
 
 /// A problem file (or the same text built from a dict), validated by the library's reader.
 #[pyclass(module = "maglev_design._core", frozen)]
@@ -250,39 +302,11 @@ impl Problem {
         progress: Option<Py<PyAny>>,
         replay_dir: Option<PathBuf>,
     ) -> PyResult<RunResult> {
-        let failure: Mutex<Option<PyErr>> = Mutex::new(None);
-        let report = |event: Event<'_>| {
-            let Some(cb) = &progress else { return };
-            Python::attach(|py| {
-                let r = event(py).and_then(|d| cb.call1(py, (d,)).map(|_| ()));
-                if let Err(e) = r {
-                    failure.lock().expect("not poisoned").get_or_insert(e);
-                }
-            });
+        let progress = Progress {
+            callback: progress,
+            failure: Mutex::new(None),
         };
-        let case_done = |study: &str, done: usize, total: usize| {
-            report(Box::new(move |py| {
-                let d = PyDict::new(py);
-                d.set_item("kind", "case")?;
-                d.set_item("study", study)?;
-                d.set_item("done", done)?;
-                d.set_item("total", total)?;
-                Ok(d)
-            }))
-        };
-        let iteration = |p: &DesignProgress| {
-            let p = p.clone();
-            report(Box::new(move |py| {
-                let d = PyDict::new(py);
-                d.set_item("kind", "iteration")?;
-                d.set_item("iteration", p.iteration)?;
-                d.set_item("objective", p.objective)?;
-                d.set_item("name", p.name)?;
-                d.set_item("unit", p.unit)?;
-                d.set_item("worst_violation", p.worst_violation)?;
-                Ok(d)
-            }))
-        };
+        let case_done = |study: &str, done: usize, total: usize| progress.case(study, done, total);
         let file = self.file.clone();
         let outcome = compute(py, || {
             // The design hook must be 'static: it reports through a channel drained here.
@@ -297,7 +321,7 @@ impl Problem {
             std::thread::scope(|s| {
                 let drain = s.spawn(|| {
                     for p in rx {
-                        iteration(&p);
+                        progress.iteration(&p);
                     }
                 });
                 let r = pipeline::run(file, replay_dir.as_deref(), &hooks);
@@ -306,9 +330,7 @@ impl Problem {
                 r
             })
         })?;
-        if let Some(e) = failure.into_inner().expect("not poisoned") {
-            return Err(e);
-        }
+        progress.finish()?;
         outcome
             .map(|run| RunResult { run })
             .map_err(|e| run_error(py, &e))
