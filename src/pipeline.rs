@@ -13,7 +13,8 @@ use crate::io::output::{
 };
 use crate::io::problem::{ProblemError, ProblemFile};
 use crate::io::replay::{evaluations_jsonl, fingerprint, read_evaluations};
-use crate::report::analysis::{Report, analysis_report};
+use crate::report::Report;
+use crate::report::analysis::analysis_report;
 use crate::report::design::{DesignReportInput, design_report};
 use crate::study::{CaseResult, Study};
 

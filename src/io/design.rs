@@ -13,7 +13,7 @@ use toml::{Table, Value};
 use super::load_case::{ReadCase, case_index, read_cases};
 use super::problem::{ProblemError, nearest_speed, parse};
 use super::reader::{Reader, parse_table, show, suggestion};
-use super::schema::schema;
+use super::schema::{MAX_DESIGN_SPEEDS, schema};
 use crate::design::problem::{
     Constraint, DesignProblem, Evaluator, LinearRow, LoadCase, Objective, Statement, SystemFactory,
     Variable,
@@ -36,9 +36,6 @@ pub struct DesignSpec {
     /// The baseline study (the file's `[analysis]`, or the design's speeds and coupling).
     pub baseline: Study,
 }
-
-/// The most operating speeds of a design study.
-pub(crate) const MAX_DESIGN_SPEEDS: usize = 50;
 
 /// The two forms of a quantity: setting one removes the other.
 fn alternative(key: &str) -> Option<&'static str> {

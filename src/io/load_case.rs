@@ -7,6 +7,7 @@ use toml::Value;
 use super::excitation::{read_alignment, read_irregularity};
 use super::problem::read_regime;
 use super::reader::{ProblemError, Reader, show};
+use super::schema::MAX_DESIGN_SPEEDS;
 use crate::design::problem::{CaseSpec, Excitation, LoadCase};
 use crate::physics::System;
 use crate::study::{Regime, Study};
@@ -95,11 +96,11 @@ fn read_case(r: &Reader<'_>, baseline: &Study) -> Result<ReadCase, ProblemError>
     let speeds_kmh = r
         .positive_list("speeds_kmh")?
         .ok_or_else(|| r.missing("speeds_kmh", "the case's speeds, km/h"))?;
-    if speeds_kmh.len() > super::design::MAX_DESIGN_SPEEDS {
+    if speeds_kmh.len() > MAX_DESIGN_SPEEDS {
         return Err(r.invalid(
             "speeds_kmh",
             format!("a list of {} speeds", speeds_kmh.len()),
-            &format!("at most {} speeds", super::design::MAX_DESIGN_SPEEDS),
+            &format!("at most {} speeds", MAX_DESIGN_SPEEDS),
         ));
     }
     // The case's excitation is exactly what it names.

@@ -196,6 +196,10 @@ pub(crate) fn range(key: &str) -> Option<(f64, f64, &'static str)> {
 /// meaning left.
 pub(crate) const MAX_SPEED_RATIO: f64 = 3.0;
 
+/// The most speeds of a design study or of one of its load cases (every evaluation of a
+/// design runs each).
+pub(crate) const MAX_DESIGN_SPEEDS: usize = 50;
+
 /// The longest line a line run may cover, m: 100 km, whose roughness realisation on a grid
 /// of λ_min/16 (1 m waves) holds 1.6 million points, and its records some 50 MB.
 pub(crate) const MAX_LINE_LENGTH_M: f64 = 1.0e5;

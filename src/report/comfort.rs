@@ -8,8 +8,8 @@ use crate::study::{CaseResult, Quantity, Study};
 use crate::units::m_s_to_kmh;
 
 use super::ReportError;
-use super::analysis::{Report, SpeedAxis, peak_curves};
 use super::chart::{Chart, palette};
+use super::figures::{Report, SpeedAxis, peak_curves};
 use super::html::{num, opt, table};
 
 /// ISO 2631-1:1997 Annex C's comfort reactions in public transport, as shaded bands of the

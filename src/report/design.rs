@@ -15,8 +15,9 @@ use crate::study::{CaseResult, Quantity, Study};
 use crate::units::{G_M_S2, m_s_to_kmh};
 
 use super::ReportError;
-use super::analysis::{Report, SpeedAxis, header};
+use super::analysis::header;
 use super::chart::{Chart, palette};
+use super::figures::{Report, SpeedAxis};
 use super::html::{esc, num, page, table, text_table};
 
 /// What the design report draws: the baseline and optimum analyses, the summary (with its
@@ -515,7 +516,7 @@ fn deflection_chart(i: &DesignReportInput<'_>, axis: &SpeedAxis) -> Chart {
 /// The histories at the report (design) speed, baseline and optimum.
 fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
     let mut hist = Report::new();
-    let over = super::analysis::crossing_phrase(i.study.regime);
+    let over = super::figures::crossing_phrase(i.study.regime);
     let acc_limit = acc_limit(i);
     let acc_lims = vec![
         ("+limit".to_string(), acc_limit),

@@ -5,7 +5,10 @@ pub mod analysis;
 pub mod chart;
 pub mod comfort;
 pub mod design;
+pub mod figures;
 pub mod html;
+
+pub use figures::Report;
 
 use thiserror::Error;
 
