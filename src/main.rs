@@ -604,20 +604,43 @@ fn print_design(spec: &DesignSpec) {
             kmh(&spec_case.speeds_m_s)
         );
     }
+    // Each row with where it comes from, so that the engineer can check it against its source.
+    let from = |source: &Option<String>| match source {
+        Some(text) => format!("\n      source: {text}"),
+        None => "\n      source: none given".into(),
+    };
     for v in &s.variables {
         println!(
-            "    variable {} in [{}, {}], baseline {:.6}",
-            v.key, v.min, v.max, v.baseline
+            "    variable {} in [{}, {}], baseline {:.6}{}",
+            v.key,
+            v.min,
+            v.max,
+            v.baseline,
+            from(&v.source)
         );
     }
     for c in &s.constraints {
         println!(
-            "    constraint {} <= {} ({}) in case \"{}\" at every speed, to {} % of the limit",
+            "    constraint {} <= {} ({}) in case \"{}\" at every speed, to {} % of the limit{}",
             c.quantity,
             c.shown_as,
             c.quantity.unit(),
             s.cases[c.case].name,
-            100.0 * maglev_design::design::status::LIMIT_TOLERANCE
+            100.0 * maglev_design::design::status::LIMIT_TOLERANCE,
+            from(&c.source)
+        );
+    }
+    for row in &s.linear {
+        let terms: Vec<String> = row
+            .terms
+            .iter()
+            .map(|(j, a)| format!("{a} · {}", s.variables[*j].key))
+            .collect();
+        println!(
+            "    linear row {} <= {}, exactly{}",
+            terms.join(" + "),
+            row.max,
+            from(&row.source)
         );
     }
 }

@@ -658,6 +658,30 @@ fn check_prints_what_the_tool_understood() {
     ] {
         assert!(text.contains(&needle), "missing `{needle}` in:\n{text}");
     }
+    // A design: every variable, limit and linear row with the source the file states, so that
+    // the engineer can check each against it; the shipped suspension study states one each.
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/tr06_concrete_design.toml");
+    let o = run(&["check", p.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    let rows: Vec<usize> = (0..lines.len())
+        .filter(|&i| {
+            let l = lines[i].trim_start();
+            l.starts_with("variable ")
+                || l.starts_with("constraint ")
+                || l.starts_with("linear row ")
+        })
+        .collect();
+    assert_eq!(rows.len(), 4 + 4 + 2, "{text}");
+    for i in rows {
+        let next = lines.get(i + 1).map_or("", |l| l.trim_start());
+        assert!(
+            next.starts_with("source: ") && next != "source: none given",
+            "{}: {next}",
+            lines[i]
+        );
+    }
+    assert!(text.contains("source: ANL-92/19 §3.2: \"ζ_s ranges from 0.1 to 0.75\""));
 }
 
 /// The staging folders and other leftovers beside an output folder.
