@@ -65,3 +65,13 @@ def test_progress_reports_sqp_iterations(design):
     assert its, "no iteration reported"
     assert all(e["name"] == "comfort_wk_rms_m_s2" and e["unit"] == "m/s²" for e in its)
     assert all(np.isfinite(e["objective"]) for e in its)
+
+
+def test_every_limit_and_bound_carries_its_source(design):
+    d, _ = design
+    text = (ROOT / "problems" / "tr06_ride_rigid.toml").read_text()
+    assert set(d.summary["bound_sources"]) == set(d.summary["bounds"])
+    for key, source in d.summary["bound_sources"].items():
+        assert source and source in text.replace('\\"', '"'), key
+    for c in d.summary["constraints"]:
+        assert c["source"] and c["source"] in text.replace('\\"', '"'), c["quantity"]

@@ -511,6 +511,8 @@ pub struct ConstraintSummary {
     pub multiplier: f64,
     /// The largest objective improvement per unit of relaxed limit over the speeds.
     pub objective_per_limit: f64,
+    /// Where the limit comes from, as the problem file states it (`source`).
+    pub source: Option<String>,
 }
 
 /// The dense re-check in `summary.json`.
@@ -579,6 +581,9 @@ pub struct DesignSummary {
     pub cases: Vec<CaseSpecSummary>,
     /// key → [min, max].
     pub bounds: BTreeMap<String, [f64; 2]>,
+    /// key → what its bounds stand for, as the problem file states it (`source`; null where
+    /// none is given).
+    pub bound_sources: BTreeMap<String, Option<String>>,
     /// The baseline design.
     pub baseline: PointSummary,
     /// The chosen design.
@@ -641,6 +646,7 @@ impl DesignSummary {
                     active: own().any(|m| m.active),
                     multiplier: own().map(|m| m.value).fold(0.0, f64::max),
                     objective_per_limit: own().map(|m| m.objective_per_limit).fold(0.0, f64::max),
+                    source: c.source.clone(),
                 }
             })
             .collect();
@@ -679,6 +685,11 @@ impl DesignSummary {
                 .variables
                 .iter()
                 .map(|v| (v.key.clone(), [v.min, v.max]))
+                .collect(),
+            bound_sources: s
+                .variables
+                .iter()
+                .map(|v| (v.key.clone(), v.source.clone()))
                 .collect(),
             baseline: PointSummary::new(&outcome.baseline, &s.cases),
             optimum: PointSummary::new(&outcome.optimum, &s.cases),
