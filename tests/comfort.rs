@@ -212,3 +212,48 @@ fn percentiles_interpolate_between_order_statistics() {
     assert!((percentile(&v, 95.0).unwrap() - 4.8).abs() < 1e-12);
     assert_eq!(percentile(&[], 95.0), None);
 }
+
+#[test]
+fn a_transform_gives_the_same_bits_whatever_the_thread_transformed_before() {
+    // rustfft's planner reuses the plans it has made as parts of new ones, so with a shared
+    // planner the same length can get another algorithm, and results that differ in the last
+    // bit, after other lengths were planned (91 of 843 lengths from 100 to 6000 did, after
+    // these 300 random lengths). Results must not depend on what ran before: a problem run
+    // alone, in the main job or from Python gives the same numbers.
+    let mut seed = 12345u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 33) as usize
+    };
+    let history: Vec<usize> = (0..300).map(|_| 2 + next() % 20000).collect();
+    let signal = |n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|k| ((k * 7919) % 1000) as f64 / 997.0 - 0.5)
+            .collect()
+    };
+    let lengths = [5630usize, 5658, 5819, 5826];
+    let bits = |v: Vec<rustfft::num_complex::Complex<f64>>| -> Vec<(u64, u64)> {
+        v.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+    };
+    let fresh: Vec<_> = std::thread::spawn(move || {
+        lengths.map(|n| bits(maglev_design::signal::spectrum::fft(&signal(n))))
+    })
+    .join()
+    .unwrap()
+    .into();
+    let after: Vec<_> = std::thread::spawn(move || {
+        for &m in &history {
+            let _ = maglev_design::signal::spectrum::fft(&signal(m));
+        }
+        lengths.map(|n| bits(maglev_design::signal::spectrum::fft(&signal(n))))
+    })
+    .join()
+    .unwrap()
+    .into();
+    assert!(
+        fresh == after,
+        "a length's transform changed with the thread's history"
+    );
+}

@@ -97,11 +97,18 @@ thread_local! {
         std::cell::RefCell::new(HashMap::new());
 }
 
+/// The most plans a thread keeps: a sweep whose records all differ in length would otherwise
+/// keep every plan (and its twiddle factors) for the life of the thread.
+const MAX_PLANS: usize = 64;
+
 /// The plan for `len` points, forward or inverse.
 fn plan(len: usize, forward: bool) -> Arc<dyn Fft<f64>> {
     PLANS.with(|plans| {
+        let mut plans = plans.borrow_mut();
+        if plans.len() >= MAX_PLANS && !plans.contains_key(&(len, forward)) {
+            plans.clear();
+        }
         plans
-            .borrow_mut()
             .entry((len, forward))
             .or_insert_with(|| {
                 let mut planner = FftPlanner::new();
