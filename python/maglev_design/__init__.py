@@ -72,6 +72,8 @@ class Case(Mapping):
         return len(self._data)
 
     def __getattr__(self, key: str) -> Any:
+        if key.startswith("_"):
+            raise AttributeError(key)
         try:
             return self._data[key]
         except KeyError:
