@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::reader::{ProblemError, Reader, show};
+use super::schema::{PSD_KEYS, SINE_KEYS};
 use crate::physics::System;
 use crate::physics::excitation::{
     Alignment, CurveKind, GERMAN_HIGH_A, GERMAN_LOW_A, MeasuredProfile, Roughness,
@@ -14,18 +15,6 @@ use crate::physics::excitation::{
 use crate::physics::vehicle::Vehicle;
 use crate::study::Regime;
 
-/// The keys of `kind = "sine"`.
-const SINE_KEYS: &[&str] = &["depth_m", "depth_ratio", "length_ratio", "wavenumber_k"];
-/// The keys of `kind = "psd"`.
-const PSD_KEYS: &[&str] = &[
-    "spectrum",
-    "coefficient",
-    "exponent",
-    "wavelength_min_m",
-    "wavelength_max_m",
-    "seed",
-    "realisations",
-];
 /// The default band, m (issue 13: 1 to 80 m, the band of the German spectra's usual use).
 const DEFAULT_WAVELENGTHS_M: (f64, f64) = (1.0, 80.0);
 /// The default number of realisations of a line run.

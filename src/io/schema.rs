@@ -16,6 +16,18 @@ const GUIDEWAY_KEYS: &[&str] = &[
 /// The keys that describe a girder, which a rigid guideway does not have.
 pub(crate) const GIRDER_KEYS: &[&str] = GUIDEWAY_KEYS.split_at(2).1;
 
+/// The keys of `[irregularity] kind = "sine"`.
+pub(crate) const SINE_KEYS: &[&str] = &["depth_m", "depth_ratio", "length_ratio", "wavenumber_k"];
+/// The keys of `[irregularity] kind = "psd"`.
+pub(crate) const PSD_KEYS: &[&str] = &[
+    "spectrum",
+    "coefficient",
+    "exponent",
+    "wavelength_min_m",
+    "wavelength_max_m",
+    "seed",
+    "realisations",
+];
 /// Every key a table may hold.
 pub(crate) fn schema(table: &str) -> Vec<&'static str> {
     let keys: &[&str] = match table {
@@ -58,21 +70,7 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
         "guideway" => GUIDEWAY_KEYS,
         // The union of the three models' keys (each model refuses the others').
         "vehicle" => return [&["model"][..], TWO_STAGE_KEYS, SPRUNG_KEYS, FORCE_KEYS].concat(),
-        "irregularity" => &[
-            "kind",
-            "depth_m",
-            "depth_ratio",
-            "length_ratio",
-            "wavenumber_k",
-            "spectrum",
-            "coefficient",
-            "exponent",
-            "wavelength_min_m",
-            "wavelength_max_m",
-            "seed",
-            "realisations",
-            "file",
-        ],
+        "irregularity" => return [&["kind"][..], SINE_KEYS, PSD_KEYS, &["file"]].concat(),
         "alignment" => &["curve"],
         "alignment.curve" => &["start_m", "length_m", "radius_m", "kind"],
         "analysis" => &[

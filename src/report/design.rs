@@ -17,7 +17,7 @@ use crate::units::{G_M_S2, m_s_to_kmh};
 use super::ReportError;
 use super::analysis::header;
 use super::chart::{Chart, palette};
-use super::figures::{Report, SpeedAxis};
+use super::figures::{Report, SpeedAxis, styled_peak_curves};
 use super::html::{esc, num, page, table, text_table};
 
 /// What the design report draws: the baseline and optimum analyses, the summary (with its
@@ -65,21 +65,9 @@ fn overlay(
     value: &dyn Fn(&CaseResult) -> Option<f64>,
 ) -> Chart {
     for (name, results, color) in sets(i) {
-        // None: a rigid guideway or a moving force, which have no coupling.
-        for coupling in [Some(Coupling::Coupled), Some(Coupling::Uncoupled), None] {
-            let pts: Vec<(f64, f64)> = results
-                .iter()
-                .filter(|r| r.coupling == coupling)
-                .filter_map(|r| value(r).map(|v| (r.speed_m_s * axis.scale, v)))
-                .collect();
-            if !pts.is_empty() {
-                let label = match coupling {
-                    Some(_) => format!("{name}, {}", coupling_name(coupling)),
-                    None => name.to_string(),
-                };
-                chart = chart.series(label, pts, color, coupling == Some(Coupling::Uncoupled));
-            }
-        }
+        // Each design in its own colour; uncoupled dashed.
+        let style = |c: Option<Coupling>| (color, c == Some(Coupling::Uncoupled));
+        chart = styled_peak_curves(chart, results, axis, name, value, &style);
     }
     chart
 }

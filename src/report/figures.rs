@@ -91,7 +91,20 @@ pub fn peak_curves(
     name: &str,
     value: impl Fn(&CaseResult) -> Option<f64>,
 ) -> Chart {
-    let mut chart = chart;
+    styled_peak_curves(chart, results, axis, name, &value, &style)
+}
+
+/// Peak-against-speed curves of one quantity, one per coupling, each drawn in the colour and
+/// dash `style` gives its coupling. `None` is a rigid guideway's or a moving force's, which
+/// have no coupling; its curve carries the bare name.
+pub(super) fn styled_peak_curves(
+    mut chart: Chart,
+    results: &[CaseResult],
+    axis: &SpeedAxis,
+    name: &str,
+    value: &dyn Fn(&CaseResult) -> Option<f64>,
+    style: &dyn Fn(Option<Coupling>) -> (plotters::style::RGBColor, bool),
+) -> Chart {
     for coupling in [Some(Coupling::Coupled), Some(Coupling::Uncoupled), None] {
         let pts: Vec<(f64, f64)> = results
             .iter()
