@@ -257,3 +257,25 @@ fn a_transform_gives_the_same_bits_whatever_the_thread_transformed_before() {
         "a length's transform changed with the thread's history"
     );
 }
+
+#[test]
+fn the_sickness_dose_of_a_steady_sine_is_its_weighted_rms_times_root_time() {
+    // ISO 2631-1 Annex D: MSDV = (∫ a_wf² dt)^½, which for a stationary motion is
+    // a_wf,rms · √T. A 0.2 Hz sine of 0.5 m/s² for 600 s (120 periods): a_wf,rms =
+    // |Wf(0.2 Hz)| · 0.5/√2, so the dose is that times √600. The time-domain weighting's
+    // start-up is a few of Wf's 0.08 Hz high-pass time constants (~10 s of 600), and the
+    // dose is taken over the whole record, so allow 1.5 %.
+    use maglev_design::signal::series::dose;
+    let dt = 1.0 / 32.0;
+    let t_total = 600.0;
+    let n = (t_total / dt) as usize;
+    let x: Vec<f64> = (0..n)
+        .map(|k| 0.5 * (2.0 * std::f64::consts::PI * 0.2 * k as f64 * dt).sin())
+        .collect();
+    let wf = weighted(&x, dt, |f| WF.response(f));
+    let expected = WF.magnitude(0.2) * 0.5 / 2f64.sqrt() * t_total.sqrt();
+    let got = dose(&wf, dt);
+    assert!(rel(got, expected) < 0.015, "{got} against {expected}");
+    // And unweighted: the dose of the raw record is its r.m.s. times √T, to the sampling.
+    assert!(rel(dose(&x, dt), rms(&x) * t_total.sqrt()) < 1e-3);
+}
