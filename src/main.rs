@@ -578,6 +578,40 @@ fn print_vehicle(v: &maglev_design::Vehicle) {
                 s.damping_ns_per_m / (2.0 * s.mass_kg * w)
             );
         }
+        Vehicle::MaglevTrain(m) => {
+            let share = m.frame_mass_kg + m.cabin_mass_kg / m.frames_per_car() as f64;
+            let wp = (m.primary_stiffness_n_per_m / share).sqrt();
+            let cabin_share = m.cabin_mass_kg / m.frames_per_car() as f64;
+            let ws = (m.secondary_stiffness_n_per_m / cabin_share).sqrt();
+            println!(
+                "    {} car(s) of {} m, {} frames a car at {:?} m, magnets of {} m; {:.4e} N in all over {:.3} m",
+                m.cars,
+                m.car_length_m,
+                m.frames_per_car(),
+                m.frame_positions_m,
+                m.magnet_length_m,
+                m.weight_n(),
+                m.loaded_length_m()
+            );
+            println!(
+                "    frame {:.1} kg, cabin {:.1} kg, pitch inertia {:.4e} kg·m²{}",
+                m.frame_mass_kg,
+                m.cabin_mass_kg,
+                m.cabin_pitch_inertia_kg_m2,
+                if m.has_pitch() {
+                    ""
+                } else {
+                    " (every support at the centre: no pitch)"
+                }
+            );
+            println!(
+                "    primary per frame: f_p = {:.4} Hz, ζ_p = {:.4} (against the frame's share of the car); secondary: f_s = {:.4} Hz, ζ_s = {:.4} (cabin bounce)",
+                hz(wp),
+                m.primary_damping_ns_per_m / (2.0 * share * wp),
+                hz(ws),
+                m.secondary_damping_ns_per_m / (2.0 * cabin_share * ws)
+            );
+        }
         Vehicle::TwoStage(t) => {
             let r = t.ratios();
             println!(

@@ -236,6 +236,9 @@ fn bad_input_exits_2_and_names_the_key() {
         + "[vehicle]\nmodel = \"moving-force\"\nforces_N = [6.0e5, 6.0e5]\noffsets_m = [0.0, 25.5]\n\
            load_length_m = 25.5\n\n[analysis]\nspeeds_kmh = [300.0, 400.0]\n";
     assert_eq!(check_text("train-ok", &force_train).status.code(), Some(0));
+    // The shipped distributed-magnet train.
+    let maglev = std::fs::read_to_string("problems/tr06_train_emsland_concrete.toml").unwrap();
+    assert_eq!(check_text("maglev-ok", &maglev).status.code(), Some(0));
     let cases: Vec<(&str, String, &str)> = vec![
         (
             "missing",
@@ -629,6 +632,37 @@ fn bad_input_exits_2_and_names_the_key() {
             "chain-sine-on-unequal-spans",
             chain.replace("[analysis]", "[irregularity]\nkind = \"sine\"\ndepth_m = 0.002\nlength_ratio = 1.0\n\n[analysis]"),
             "irregularity",
+        ),
+        (
+            "maglev-frame-positions-mismatched",
+            maglev.replace("frames_per_car = 4\n", "frames_per_car = 4\nframe_positions_m = [3.0, 9.0, 15.0]\n"),
+            "vehicle.frame_positions_m",
+        ),
+        (
+            "maglev-support-outside-the-car",
+            maglev.replace("frames_per_car = 4\n", "frames_per_car = 4\nsecondary_positions_m = [3.0, 9.0, 15.0, 30.0]\n"),
+            "vehicle.secondary_positions_m",
+        ),
+        (
+            "maglev-two-stage-mass",
+            maglev.replace("frame_mass_kg = 8000.0", "frame_mass_kg = 8000.0\nprimary_mass_kg = 32000.0"),
+            "vehicle.primary_mass_kg",
+        ),
+        (
+            "maglev-on-rigid",
+            maglev.replace("layout = \"single-span\"\nspan_m = 24.858\nweight_kN_per_m = 36.8\n\
+                 first_frequency_hz = 6.5\ndamping_ratio = 0.02\nmodes = 4\n", "layout = \"rigid\"\nspan_m = 24.858\n"),
+            "vehicle.model",
+        ),
+        (
+            "maglev-from-rest",
+            maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 10"),
+            "analysis.regime",
+        ),
+        (
+            "maglev-no-cabin-inertia",
+            maglev.replace("cabin_pitch_inertia_kg_m2 = 1.6e6\n", ""),
+            "vehicle.cabin_pitch_inertia_kg_m2",
         ),
     ];
     same_as_the_shared_suite(&cases);

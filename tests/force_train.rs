@@ -110,11 +110,11 @@ fn a_spread_load_scales_each_mode_by_the_sinc_factor() {
     // F spread over a, centred at c, wholly on a simple span: Q_n = F ψ_n(c) sin(nπa/2L)/(nπa/2L)
     // (the mean of sin(nπx/L) over the length), from the shapes' antiderivatives: to 1e-9.
     let basis = beam(6, 0.02).modal_basis().unwrap();
-    let (mut q, mut lo, mut hi, mut psi) = (vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 6]);
+    let (mut q, mut scratch, mut psi) = (vec![0.0; 6], vec![0.0; 18], vec![0.0; 6]);
     for (a, c) in [(3.096, 9.0), (6.192, 12.5), (20.0, 12.5)] {
         let t = train(&[P], &[0.0], a);
         // The front is at c + a/2.
-        t.generalized_forces(&basis, c + 0.5 * a, &mut q, &mut lo, &mut hi);
+        t.generalized_forces(&basis, c + 0.5 * a, &mut q, &mut scratch);
         basis.shapes_at(c, &mut psi);
         for n in 1..=6 {
             let x = n as f64 * std::f64::consts::PI * a / (2.0 * L);

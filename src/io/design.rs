@@ -119,7 +119,7 @@ fn physical_value(system: &System, key: &str) -> Option<f64> {
             }
             _ => return None,
         },
-        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => return None,
+        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => return None,
     })
 }
 

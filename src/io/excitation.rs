@@ -25,6 +25,14 @@ pub(crate) fn read_irregularity(r: &Reader<'_>, system: System) -> Result<System
     let kind = r
         .choice("kind", &["sine", "psd", "profile"])?
         .ok_or_else(|| r.missing("kind", "\"sine\", \"psd\" or \"profile\""))?;
+    if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+        return Err(r.invalid(
+            "kind",
+            format!("\"{kind}\""),
+            "no irregularity with model \"maglev-train\" yet: the train rides the guideway's \
+             deflection only (docs/model.md §12); use model = \"two-stage\" for irregularities",
+        ));
+    }
     if !system.vehicle.has_suspension() {
         return Err(r.invalid(
             "kind",
@@ -290,7 +298,9 @@ fn read_sine(r: &Reader<'_>, system: System) -> Result<System, ProblemError> {
             let omega_v = match &system.vehicle {
                 Vehicle::TwoStage(t) => t.ratios().primary_omega_rad_s,
                 Vehicle::SprungMass(s) => (s.stiffness_n_per_m / s.mass_kg).sqrt(),
-                Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => unreachable!(),
+                Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => {
+                    unreachable!()
+                }
             };
             let w1 = system
                 .guideway

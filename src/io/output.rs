@@ -170,6 +170,7 @@ pub fn model_name(v: &Vehicle) -> &'static str {
         Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => "moving-force",
         Vehicle::SprungMass(_) => "sprung-mass",
         Vehicle::TwoStage(_) => "two-stage",
+        Vehicle::MaglevTrain(_) => "maglev-train",
     }
 }
 

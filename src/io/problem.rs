@@ -10,8 +10,8 @@ pub use super::reader::ProblemError;
 use super::excitation::{check_regime_excitation, read_alignment, read_irregularity};
 use super::reader::{Reader, parse_table, show};
 use super::schema::{
-    CHAIN_ONLY_KEYS, FORCE_KEYS, MAX_LINE_LENGTH_M, MAX_SPEED_RATIO, MAX_SPEEDS, SINGLE_FORCE_KEYS,
-    SPRUNG_KEYS, TWO_STAGE_KEYS, schema,
+    CHAIN_ONLY_KEYS, FORCE_KEYS, MAGLEV_ONLY_KEYS, MAX_LINE_LENGTH_M, MAX_SPEED_RATIO, MAX_SPEEDS,
+    SINGLE_FORCE_KEYS, SPRUNG_KEYS, TWO_STAGE_KEYS, TWO_STAGE_MASS_KEYS, schema,
 };
 use crate::error::Error;
 use crate::physics::System;
@@ -21,7 +21,8 @@ use crate::physics::guideway::{
 };
 use crate::physics::regime::{Analysis, time_steps};
 use crate::physics::vehicle::{
-    Dimensionless, ForceTrain, MovingForce, SprungMass, TwoStage, Vehicle,
+    Dimensionless, ForceTrain, MAX_CARS, MAX_FRAMES_PER_CAR, MaglevTrain, MovingForce, SprungMass,
+    TwoStage, Vehicle,
 };
 use crate::study::{Regime, Study};
 use crate::units::{G_M_S2, kmh_to_m_s, m_s_to_kmh};
@@ -150,11 +151,14 @@ fn read_system(root: &Reader<'_>) -> Result<(System, bool), ProblemError> {
     };
     let modes = g.integer("modes", 1, MAX_MODES as i64)?.unwrap_or(5);
     let model = v
-        .choice("model", &["two-stage", "sprung-mass", "moving-force"])?
+        .choice(
+            "model",
+            &["two-stage", "sprung-mass", "moving-force", "maglev-train"],
+        )?
         .ok_or_else(|| {
             v.missing(
                 "model",
-                "\"two-stage\", \"sprung-mass\" or \"moving-force\"",
+                "\"two-stage\", \"sprung-mass\", \"moving-force\" or \"maglev-train\"",
             )
         })?;
 
@@ -192,6 +196,14 @@ fn read_system(root: &Reader<'_>) -> Result<(System, bool), ProblemError> {
         system = read_irregularity(&irr, system)?;
     }
     if let Some(al) = root.sub("alignment")? {
+        if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+            return Err(al.invalid(
+                "curve",
+                "given",
+                "no alignment with model \"maglev-train\" yet (docs/model.md §12); use model = \
+                 \"two-stage\" for a vertical curve",
+            ));
+        }
         if !system.vehicle.has_suspension() {
             return Err(al.invalid(
                 "curve",
@@ -214,7 +226,10 @@ fn check_mass_ratio(v: &Reader<'_>, g: &Guideway, vehicle: &Vehicle) -> Result<(
         return Ok(());
     };
     let mass = match vehicle {
-        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => return Ok(()),
+        // A train spreads its mass over many spans.
+        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => {
+            return Ok(());
+        }
         Vehicle::SprungMass(s) => s.mass_kg,
         Vehicle::TwoStage(t) => t.total_mass_kg(),
     };
@@ -361,12 +376,14 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
         }
     };
     if system.vehicle.is_train() && name != "steady" {
-        return Err(a.invalid(
-            "regime",
-            format!("\"{name}\""),
+        let why = if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+            "\"steady\" for a maglev train: its periodic steady state is found directly; runs \
+             from rest and line runs are not built for trains yet (docs/model.md §12)"
+        } else {
             "\"steady\" for a train of forces: every unit is at rest when the train arrives and \
-             responds alike, so its passage over one unit is the whole answer",
-        ));
+             responds alike, so its passage over one unit is the whole answer"
+        };
+        return Err(a.invalid("regime", format!("\"{name}\""), why));
     }
     let unit = system.guideway.unit_length_m();
     let max_units = ((MAX_LINE_LENGTH_M / unit).floor() as i64).max(1);
@@ -569,6 +586,9 @@ fn read_beam(g: &Reader<'_>, layout: Layout, modes: usize) -> Result<Beam, Probl
 
 fn read_vehicle(v: &Reader<'_>, model: &str, g: &Guideway) -> Result<Vehicle, ProblemError> {
     let other = |m: &str| format!("not a key of model \"{model}\" (it belongs to \"{m}\")");
+    if model != "maglev-train" {
+        v.forbid(MAGLEV_ONLY_KEYS, &other("maglev-train"))?;
+    }
     match model {
         "two-stage" => {
             v.forbid(SPRUNG_KEYS, &other("sprung-mass"))?;
@@ -579,6 +599,25 @@ fn read_vehicle(v: &Reader<'_>, model: &str, g: &Guideway) -> Result<Vehicle, Pr
             v.forbid(TWO_STAGE_KEYS, &other("two-stage"))?;
             v.forbid(FORCE_KEYS, &other("moving-force"))?;
             read_sprung_mass(v)
+        }
+        "maglev-train" => {
+            v.forbid(SPRUNG_KEYS, &other("sprung-mass"))?;
+            v.forbid(FORCE_KEYS, &other("moving-force"))?;
+            v.forbid(
+                TWO_STAGE_MASS_KEYS,
+                "not a key of model \"maglev-train\": its masses are frame_mass_kg and \
+                 cabin_mass_kg",
+            )?;
+            if !g.is_flexible() {
+                return Err(v.invalid(
+                    "model",
+                    "\"maglev-train\"",
+                    "a flexible guideway for a maglev train (on rigid ground it stands still in \
+                     static equilibrium); use model = \"two-stage\" for a ride on a rigid \
+                     guideway's profile",
+                ));
+            }
+            read_maglev_train(v)
         }
         _ => {
             v.forbid(TWO_STAGE_KEYS, &other("two-stage"))?;
@@ -609,6 +648,89 @@ fn read_two_stage(v: &Reader<'_>) -> Result<Vehicle, ProblemError> {
         secondary_stiffness_n_per_m: ks,
         secondary_damping_ns_per_m: cs,
     }))
+}
+
+/// A distributed-magnet train (docs/problem-format.md): its cars, frames and magnets, and the
+/// two suspensions in either form, per frame against its share of the car (primary) and per
+/// support against the cabin's share (secondary), as the two-stage model defines them.
+fn read_maglev_train(v: &Reader<'_>) -> Result<Vehicle, ProblemError> {
+    let need = |k: &str, what: &str| v.missing(k, what);
+    let cars = v
+        .integer("cars", 1, MAX_CARS as i64)?
+        .ok_or_else(|| need("cars", "the number of cars (sections)"))?;
+    let car_length = v
+        .positive("car_length_m")?
+        .ok_or_else(|| need("car_length_m", "each car's length, m"))?;
+    let frames = v
+        .integer("frames_per_car", 1, MAX_FRAMES_PER_CAR as i64)?
+        .ok_or_else(|| need("frames_per_car", "the levitation frames of one car"))?;
+    let positions = |k: &str| -> Result<Vec<f64>, ProblemError> {
+        match nonnegative_list(v, k)? {
+            Some(xs) if xs.len() != frames => Err(v.invalid(
+                k,
+                format!("{} positions", xs.len()),
+                &format!("one position a frame ({frames} here, as frames_per_car)"),
+            )),
+            Some(xs) => Ok(xs),
+            None => Ok(MaglevTrain::evenly_spaced(car_length, frames)),
+        }
+    };
+    let frame_positions_m = positions("frame_positions_m")?;
+    let secondary_positions_m = if v.has("secondary_positions_m") {
+        positions("secondary_positions_m")?
+    } else {
+        frame_positions_m.clone()
+    };
+    let magnet_length_m = match v.number("magnet_length_m")? {
+        Some(x) if !(x.is_finite() && x >= 0.0) => {
+            return Err(v.invalid("magnet_length_m", x, "a finite length >= 0 (0: a point)"));
+        }
+        Some(x) => x,
+        None => {
+            return Err(need(
+                "magnet_length_m",
+                "each frame's magnet length, m (0: a point force)",
+            ));
+        }
+    };
+    let mf = v
+        .positive("frame_mass_kg")?
+        .ok_or_else(|| need("frame_mass_kg", "one levitation frame with its magnets, kg"))?;
+    let mc = v
+        .positive("cabin_mass_kg")?
+        .ok_or_else(|| need("cabin_mass_kg", "one car's cabin (body), kg"))?;
+    let inertia = v.positive("cabin_pitch_inertia_kg_m2")?.ok_or_else(|| {
+        need(
+            "cabin_pitch_inertia_kg_m2",
+            "the cabin's pitch inertia about its centre, kg·m²",
+        )
+    })?;
+    // Eq. 31 frame by frame: the primary against the frame's share of the car, the secondary
+    // against the cabin's share of one support.
+    let share = mf + mc / frames as f64;
+    let cabin_share = mc / frames as f64;
+    let (kp, wp) = stiffness(v, "primary", share)?;
+    let cp = damping(v, "primary", share, wp)?;
+    let (ks, ws) = stiffness(v, "secondary", cabin_share)?;
+    let cs = damping(v, "secondary", cabin_share, ws)?;
+    let train = MaglevTrain {
+        cars,
+        car_length_m: car_length,
+        frame_positions_m,
+        secondary_positions_m,
+        magnet_length_m,
+        frame_mass_kg: mf,
+        cabin_mass_kg: mc,
+        cabin_pitch_inertia_kg_m2: inertia,
+        primary_stiffness_n_per_m: kp,
+        primary_damping_ns_per_m: cp,
+        secondary_stiffness_n_per_m: ks,
+        secondary_damping_ns_per_m: cs,
+    };
+    train
+        .validate()
+        .map_err(|e| as_key_error(v, e, "model", "\"maglev-train\""))?;
+    Ok(Vehicle::MaglevTrain(train))
 }
 
 fn read_sprung_mass(v: &Reader<'_>) -> Result<Vehicle, ProblemError> {
@@ -726,15 +848,23 @@ fn read_force_train(v: &Reader<'_>) -> Result<Vehicle, ProblemError> {
             None => 0.0,
         },
     };
-    train.validate().map_err(|e| match e {
+    train
+        .validate()
+        .map_err(|e| as_key_error(v, e, "forces_N", "given"))?;
+    Ok(Vehicle::ForceTrain(train))
+}
+
+/// A model's own check as the table's key error: its parameter's name is the key; any other
+/// error is put on `key` = `shown`.
+fn as_key_error(v: &Reader<'_>, e: Error, key: &str, shown: &str) -> ProblemError {
+    match e {
         Error::InvalidParameter {
             name,
             value,
             allowed,
         } => v.invalid(&name, value, &allowed),
-        other => v.invalid("forces_N", "given", &other.to_string()),
-    })?;
-    Ok(Vehicle::ForceTrain(train))
+        other => v.invalid(key, shown, &other.to_string()),
+    }
 }
 
 /// A list of finite numbers ≥ 0 (each within the key's range).

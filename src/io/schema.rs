@@ -81,7 +81,16 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
         "design.linear" => &["terms", "max", "source"],
         "guideway" => GUIDEWAY_KEYS,
         // The union of the three models' keys (each model refuses the others').
-        "vehicle" => return [&["model"][..], TWO_STAGE_KEYS, SPRUNG_KEYS, FORCE_KEYS].concat(),
+        "vehicle" => {
+            return [
+                &["model"][..],
+                TWO_STAGE_KEYS,
+                SPRUNG_KEYS,
+                FORCE_KEYS,
+                MAGLEV_ONLY_KEYS,
+            ]
+            .concat();
+        }
         "irregularity" => return [&["kind"][..], SINE_KEYS, PSD_KEYS, &["file"]].concat(),
         "alignment" => &["curve"],
         "alignment.curve" => &["start_m", "length_m", "radius_m", "kind"],
@@ -128,6 +137,21 @@ pub(crate) const TWO_STAGE_KEYS: &[&str] = &[
     "secondary_damping_ratio",
     "secondary_damping_Ns_per_m",
 ];
+/// The keys only `model = "maglev-train"` takes; it shares the two-stage vehicle's
+/// frequency, stiffness and damping keys (per frame and per support).
+pub(crate) const MAGLEV_ONLY_KEYS: &[&str] = &[
+    "cars",
+    "car_length_m",
+    "frames_per_car",
+    "frame_positions_m",
+    "secondary_positions_m",
+    "magnet_length_m",
+    "frame_mass_kg",
+    "cabin_mass_kg",
+    "cabin_pitch_inertia_kg_m2",
+];
+/// The two-stage vehicle's masses, which the maglev train states per frame and cabin instead.
+pub(crate) const TWO_STAGE_MASS_KEYS: &[&str] = TWO_STAGE_KEYS.split_at(2).0;
 pub(crate) const SPRUNG_KEYS: &[&str] = &[
     "mass_kg",
     "stiffness_N_per_m",
@@ -174,6 +198,11 @@ pub(crate) fn range(key: &str) -> Option<(f64, f64, &'static str)> {
         | "vehicle.secondary_damping_Ns_per_m"
         | "vehicle.damping_Ns_per_m" => (0.0, 1.0e10, "N·s/m"),
         "vehicle.force_N" | "vehicle.forces_N" => (1.0, 1.0e9, "N"),
+        "vehicle.frame_mass_kg" | "vehicle.cabin_mass_kg" => (1.0, 1.0e6, "kg"),
+        "vehicle.cabin_pitch_inertia_kg_m2" => (1.0, 1.0e9, "kg·m²"),
+        "vehicle.car_length_m" => (1.0, 100.0, "m"),
+        "vehicle.frame_positions_m" | "vehicle.secondary_positions_m" => (0.0, 100.0, "m"),
+        "vehicle.magnet_length_m" => (0.0, 100.0, "m"),
         "vehicle.offsets_m" => (0.0, 10_000.0, "m"),
         "vehicle.load_length_m" => (0.0, 1000.0, "m"),
         "vehicle.pulsating_ratio" => (0.0, 10.0, "(p1/p0)"),

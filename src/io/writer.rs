@@ -228,8 +228,41 @@ fn vehicle(v: &Vehicle) -> Table {
                 float(v.secondary_damping_ns_per_m),
             );
         }
+        Vehicle::MaglevTrain(m) => maglev_train(&mut t, m),
     }
     t
+}
+
+/// A maglev train in the stiffness form, with its frames' and supports' positions.
+fn maglev_train(t: &mut Table, m: &crate::physics::vehicle::MaglevTrain) {
+    let list = |xs: &[f64]| Value::Array(xs.iter().map(|x| float(*x)).collect());
+    t.insert("model".into(), text("maglev-train"));
+    t.insert("cars".into(), Value::Integer(m.cars as i64));
+    t.insert("car_length_m".into(), float(m.car_length_m));
+    t.insert(
+        "frames_per_car".into(),
+        Value::Integer(m.frames_per_car() as i64),
+    );
+    t.insert("frame_positions_m".into(), list(&m.frame_positions_m));
+    t.insert(
+        "secondary_positions_m".into(),
+        list(&m.secondary_positions_m),
+    );
+    t.insert("magnet_length_m".into(), float(m.magnet_length_m));
+    t.insert("frame_mass_kg".into(), float(m.frame_mass_kg));
+    t.insert("cabin_mass_kg".into(), float(m.cabin_mass_kg));
+    t.insert(
+        "cabin_pitch_inertia_kg_m2".into(),
+        float(m.cabin_pitch_inertia_kg_m2),
+    );
+    for (k, v) in [
+        ("primary_stiffness_N_per_m", m.primary_stiffness_n_per_m),
+        ("primary_damping_Ns_per_m", m.primary_damping_ns_per_m),
+        ("secondary_stiffness_N_per_m", m.secondary_stiffness_n_per_m),
+        ("secondary_damping_Ns_per_m", m.secondary_damping_ns_per_m),
+    ] {
+        t.insert(k.into(), float(v));
+    }
 }
 
 fn analysis(study: &Study) -> Table {

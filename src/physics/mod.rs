@@ -169,13 +169,13 @@ impl System {
         if let Vehicle::ForceTrain(t) = &self.vehicle {
             let n = basis.len();
             let (mut q, mut psi) = (vec![0.0; n], vec![0.0; n]);
-            let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
+            let mut scratch = vec![0.0; 3 * n];
             basis.shapes_at(x_m, &mut psi);
             let travel = unit + t.length_m();
             return Ok((0..=1600)
                 .map(|i| {
                     let s = travel * i as f64 / 1600.0;
-                    t.generalized_forces(&basis, s, &mut q, &mut lo, &mut hi);
+                    t.generalized_forces(&basis, s, &mut q, &mut scratch);
                     basis
                         .modes
                         .iter()

@@ -77,10 +77,16 @@ pub fn speed_charts(
         "DLF",
         |r| Quantity::DynamicLoadFactor.value(&r.view(&study.system)),
     );
+    let caption = if matches!(study.system.vehicle, crate::Vehicle::MaglevTrain(_)) {
+        "Peak force of any levitation frame on the guideway over the largest static frame load, \
+         against speed."
+    } else {
+        "Peak force on the guideway over the vehicle's weight, against speed."
+    };
     report.add(
         &format!("{prefix}dynamic_load_factor_vs_speed.svg"),
         &c,
-        "Peak force on the guideway over the vehicle's weight, against speed.",
+        caption,
     )?;
     Ok(())
 }
@@ -261,7 +267,10 @@ pub fn history_charts(
             }
             c
         };
-    let two_stage = matches!(study.system.vehicle, crate::Vehicle::TwoStage(_));
+    let two_stage = matches!(
+        study.system.vehicle,
+        crate::Vehicle::TwoStage(_) | crate::Vehicle::MaglevTrain(_)
+    );
     let suspended = study.system.vehicle.has_suspension();
     if suspended {
         let g = 0.05 * G_M_S2;

@@ -67,7 +67,13 @@ pub fn guideway_charts(
             ),
         )?;
     }
-    if let Vehicle::ForceTrain(t) = &study.system.vehicle {
+    let train = match &study.system.vehicle {
+        Vehicle::ForceTrain(t) => Some(t.clone()),
+        // A maglev train's frames drawn by their static loads, each over its magnet.
+        Vehicle::MaglevTrain(m) => Some(m.static_force_train()),
+        _ => None,
+    };
+    if let Some(t) = &train {
         report.add(
             &format!("{prefix}train_on_the_unit.svg"),
             &train_chart(t, unit, &supports),

@@ -260,9 +260,11 @@ impl Quantity {
             Q::SecondaryAccMaxG => p.secondary_acc_max_m_s2.map(|a| a / G_M_S2),
             Q::ContactForceMax => Some(p.contact_force_max_n),
             Q::ContactForceMin => Some(p.contact_force_min_n),
-            // A train's forces are given, not computed: no load factor to report.
-            Q::DynamicLoadFactor if system.vehicle.is_train() => None,
-            Q::DynamicLoadFactor => Some(p.contact_force_max_n / system.vehicle.weight_n()),
+            // A train's forces are given, not computed: no load factor to report; a maglev
+            // train's is its largest frame force over the largest static frame load.
+            Q::DynamicLoadFactor => {
+                Some(p.contact_force_max_n / system.vehicle.contact_static_load_n()?)
+            }
             Q::PrimaryStrokeMax => p.primary_stroke_max_m,
             Q::SecondaryStrokeMax => p.secondary_stroke_max_m,
             Q::DeflectionOverSpan => Some(deflection_over_span(system, p)),
@@ -372,7 +374,7 @@ impl Quantity {
         if self.refers_to_beam_reference() && system.guideway.beam().is_none() {
             return false;
         }
-        if self == Quantity::DynamicLoadFactor && system.vehicle.is_train() {
+        if self == Quantity::DynamicLoadFactor && system.vehicle.contact_static_load_n().is_none() {
             return false;
         }
         let spans = system.guideway.spans();
@@ -380,7 +382,10 @@ impl Quantity {
             Needs::Nothing => true,
             Needs::TwoSpans => spans >= 2,
             Needs::Suspension => system.vehicle.has_suspension(),
-            Needs::TwoStage => matches!(system.vehicle, Vehicle::TwoStage(_)),
+            Needs::TwoStage => matches!(
+                system.vehicle,
+                Vehicle::TwoStage(_) | Vehicle::MaglevTrain(_)
+            ),
         }
     }
 

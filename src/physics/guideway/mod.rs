@@ -690,6 +690,76 @@ impl ModalBasis {
         }
     }
 
+    /// dψ_n/dx at x for every mode, into `out`, kg^-1/2 per m.
+    pub fn slopes_at(&self, x_m: f64, out: &mut [f64]) {
+        let xi = x_m / self.span_m;
+        for (o, m) in out.iter_mut().zip(&self.modes) {
+            *o = m.amplitude * m.shape.eval(xi).1 / self.span_m;
+        }
+    }
+
+    /// Each mode's mean ψ̄_n over a load spread uniformly over [front − ℓ, front] (ψ = 0 off
+    /// the unit; for ℓ = 0, ψ_n(front) on the unit), from the shapes' exact antiderivatives;
+    /// and, when `rate` is given, dψ̄_n/d(front), which times the speed is the rate at which
+    /// the load meets the mode. `lo` and `hi` are scratch, one value a mode.
+    pub fn spread_shapes(
+        &self,
+        front_m: f64,
+        length_m: f64,
+        mean: &mut [f64],
+        rate: Option<&mut [f64]>,
+        lo: &mut [f64],
+        hi: &mut [f64],
+    ) {
+        let unit = self.unit_length_m();
+        if length_m == 0.0 {
+            let on = (0.0..=unit).contains(&front_m);
+            if on {
+                self.shapes_at(front_m, mean);
+            } else {
+                mean.fill(0.0);
+            }
+            if let Some(r) = rate {
+                if on {
+                    self.slopes_at(front_m, r);
+                } else {
+                    r.fill(0.0);
+                }
+            }
+            return;
+        }
+        let (x0, x1) = ((front_m - length_m).max(0.0), front_m.min(unit));
+        if x1 <= x0 {
+            mean.fill(0.0);
+            if let Some(r) = rate {
+                r.fill(0.0);
+            }
+            return;
+        }
+        self.integrals_at(x0, lo);
+        self.integrals_at(x1, hi);
+        for ((o, a0), a1) in mean.iter_mut().zip(lo.iter()).zip(hi.iter()) {
+            *o = (a1 - a0) / length_m;
+        }
+        if let Some(r) = rate {
+            // d/d(front) of (1/ℓ)∫_{x0}^{x1} ψ: only the ends that move with the load count.
+            let (front_moves, rear_moves) = (front_m <= unit, front_m - length_m >= 0.0);
+            if front_moves {
+                self.shapes_at(x1, hi);
+            } else {
+                hi.fill(0.0);
+            }
+            if rear_moves {
+                self.shapes_at(x0, lo);
+            } else {
+                lo.fill(0.0);
+            }
+            for ((o, a0), a1) in r.iter_mut().zip(lo.iter()).zip(hi.iter()) {
+                *o = (a1 - a0) / length_m;
+            }
+        }
+    }
+
     /// Deflection Σ ψ_n(x) q_n at x.
     pub fn deflection_at(&self, x_m: f64, q: &[f64]) -> f64 {
         let xi = x_m / self.span_m;

@@ -6,12 +6,14 @@
 //! - `peaks`: combining a crossing's columns into peaks and histories.
 
 mod from_rest;
+mod maglev;
 mod peaks;
 mod spectral;
 mod steady;
 mod train;
 
 pub use from_rest::{FromRest, from_rest, line, march_to_steady};
+pub use maglev::maglev_steady;
 pub use peaks::free_propagator;
 pub use spectral::{Spectral, SpectralRoute, spectral};
 pub use steady::{SteadyState, steady_state};
@@ -95,13 +97,14 @@ struct Prepared {
 
 fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepared> {
     system.validate()?;
-    // The crossing carries one contact point; a train's passage is `train_passage`.
+    // The crossing carries one contact point; a train's steady state is `train_passage` or
+    // `maglev_steady`.
     if system.vehicle.is_train() {
         return Err(invalid(
             "regime",
-            "a train of forces",
-            "\"steady\" for a train of forces: every unit is at rest when the train arrives and \
-             responds alike, so its passage over one unit is the whole answer",
+            "a train",
+            "\"steady\" for a train: a train of forces' passage over one unit is the whole \
+             answer; a maglev train's runs from rest are not built yet (docs/model.md §12)",
         ));
     }
     if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
@@ -142,6 +145,9 @@ fn crossing<'a>(
 pub fn time_steps(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<usize> {
     if let crate::physics::vehicle::Vehicle::ForceTrain(t) = &system.vehicle {
         return Ok(train_passage(system, t, speed_m_s, analysis)?.steps_per_unit);
+    }
+    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        return maglev::maglev_time_steps(system, t, speed_m_s, analysis);
     }
     let p = prepare(system, speed_m_s, analysis)?;
     crate::physics::crossing::steps_per_unit(

@@ -101,6 +101,38 @@ pub(super) struct DeflectionPeaks {
     pub mid2: Vec<f64>,
 }
 
+impl DeflectionPeaks {
+    /// The deflection half of `Peaks` for a load front moving at `v_m_s` over spans whose first
+    /// is `span_m` long (positions ξ_v = vt/L), with the contact forces given; the vehicle's
+    /// fields are left empty for the caller.
+    pub(super) fn to_peaks(
+        &self,
+        v_m_s: f64,
+        span_m: f64,
+        force_max_n: f64,
+        force_min_n: f64,
+    ) -> Peaks {
+        let (m1, t1) = self.at_mid[0];
+        let second = self.at_mid.get(1).copied();
+        Peaks {
+            midspan_deflection_max_m: m1,
+            t_at_midspan_max_s: t1,
+            xi_at_midspan_max: v_m_s * t1 / span_m,
+            second_midspan_deflection_max_m: second.map(|s| s.0),
+            t_at_second_midspan_max_s: second.map(|s| s.1),
+            xi_at_second_midspan_max: second.map(|s| v_m_s * s.1 / span_m),
+            deflection_max_m: self.deflection_max,
+            span_midspan_deflection_max_m: self.at_mid.iter().map(|m| m.0).collect(),
+            primary_acc_max_m_s2: None,
+            secondary_acc_max_m_s2: None,
+            contact_force_max_n: force_max_n,
+            contact_force_min_n: force_min_n,
+            primary_stroke_max_m: None,
+            secondary_stroke_max_m: None,
+        }
+    }
+}
+
 /// Every span's midspan peak (refined by interpolation) and the largest deflection anywhere
 /// (`beam_wide_maximum`, never below a midspan's).
 pub(super) fn deflection_peaks(
@@ -159,14 +191,7 @@ pub(super) fn summarise(
 
     let span = basis.span_m;
     let v = cr.speed_m_s;
-    let DeflectionPeaks {
-        at_mid,
-        deflection_max,
-        mid1,
-        mid2,
-    } = deflection_peaks(&modal, analysis.stations_per_span);
-    let (m1, t1) = at_mid[0];
-    let second = at_mid.get(1).copied();
+    let dp = deflection_peaks(&modal, analysis.stations_per_span);
 
     let kind = cr.ss.kind;
     let force = series(channel::FORCE);
@@ -182,27 +207,18 @@ pub(super) fn summarise(
     let has_vehicle = kind != VehicleKind::MovingForce;
 
     let peaks = Peaks {
-        midspan_deflection_max_m: m1,
-        t_at_midspan_max_s: t1,
-        xi_at_midspan_max: v * t1 / span,
-        second_midspan_deflection_max_m: second.map(|s| s.0),
-        t_at_second_midspan_max_s: second.map(|s| s.1),
-        xi_at_second_midspan_max: second.map(|s| v * s.1 / span),
-        deflection_max_m: deflection_max,
-        span_midspan_deflection_max_m: at_mid.iter().map(|m| m.0).collect(),
         primary_acc_max_m_s2: two_stage.then(|| refined_abs_max(t, &acc_p)),
         secondary_acc_max_m_s2: has_vehicle.then(|| refined_abs_max(t, &acc_s)),
-        contact_force_max_n: f_max,
-        contact_force_min_n: f_min,
         primary_stroke_max_m: has_vehicle.then(|| refined_abs_max(t, &stroke_p)),
         secondary_stroke_max_m: two_stage.then(|| refined_abs_max(t, &stroke_s)),
+        ..dp.to_peaks(v, span, f_max, f_min)
     };
     let record = cabin_record(t, cr.dt_s, [&acc_s, &acc_p, &stroke_s, &stroke_p]);
     let history = analysis.keep_history.then(|| History {
         xi_v: modal.t_s.iter().map(|t| v * t / span).collect(),
         t_s: modal.t_s.clone(),
-        midspan_deflection_m: mid1,
-        second_midspan_deflection_m: mid2,
+        midspan_deflection_m: dp.mid1,
+        second_midspan_deflection_m: dp.mid2,
         crossing_samples: samples,
         contact_deflection_m: series(channel::CONTACT),
         contact_velocity_m_s: series(channel::CONTACT_VEL),

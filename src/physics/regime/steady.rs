@@ -43,6 +43,10 @@ pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Res
     if let crate::physics::vehicle::Vehicle::ForceTrain(t) = &system.vehicle {
         return super::train::train_passage(system, t, speed_m_s, analysis);
     }
+    // A maglev train's state carries the units still under it (`regime::maglev`).
+    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        return super::maglev::maglev_steady(system, t, speed_m_s, analysis);
+    }
     let p = prepare(system, speed_m_s, analysis)?;
     let cr = crossing(&p, system, speed_m_s, analysis)?;
     let nz = p.ss.states;
@@ -87,12 +91,14 @@ fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVec
         return Ok((DVector::zeros(0), 0.0));
     }
     let b = DVector::from_fn(nz, |i, _| rec.exit_vehicle[0][i]);
-    let rho = a
-        .clone()
-        .complex_eigenvalues()
-        .iter()
-        .map(|e| e.norm())
-        .fold(0.0, f64::max);
+    solve_unit_map(a, &b)
+}
+
+/// z* = (I − A)⁻¹ b and ρ(A) (`spectral_radius`) for any unit map; no steady state when
+/// ρ ≥ 1.
+pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVector<f64>, f64)> {
+    let n = b.len();
+    let rho = spectral_radius(a);
     if !rho.is_finite() {
         return Err(Error::Numerical(
             "the unit-to-unit map is not finite".into(),
@@ -103,12 +109,41 @@ fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVec
             spectral_radius: rho,
         });
     }
-    let i_minus_a = DMatrix::identity(nz, nz) - a;
+    let i_minus_a = DMatrix::identity(n, n) - a;
     let z = i_minus_a
         .lu()
-        .solve(&b)
+        .solve(b)
         .ok_or_else(|| Error::Numerical("I − A is singular".into()))?;
     Ok((z, rho))
+}
+
+/// ρ(A) from the real Schur form. Where the QR iteration does not settle within its budget
+/// (a maglev train's shift of the units under it is nilpotent, which it can stall on),
+/// Gelfand's ‖A^k‖^(1/k) at k = 2^9 by repeated squaring: an upper bound, within a factor
+/// cond^(1/512) of ρ.
+fn spectral_radius(a: &DMatrix<f64>) -> f64 {
+    let n = a.nrows();
+    if let Some(s) = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100 * n.max(1)) {
+        return s
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.norm())
+            .fold(0.0, f64::max);
+    }
+    let mut m = a.clone();
+    let mut log_norm = 0.0;
+    for j in 0..10 {
+        let s = m.norm();
+        if !(s.is_finite() && s > 0.0) {
+            return if s == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        m /= s;
+        log_norm = 2.0 * log_norm + s.ln();
+        if j < 9 {
+            m = &m * &m;
+        }
+    }
+    (log_norm / 512.0).exp()
 }
 
 /// Units from rest until the entry state is within 1e-4 (scaled) of z*: e_{k+1} = A e_k.

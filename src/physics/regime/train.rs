@@ -14,12 +14,12 @@
 //! more unit length.
 
 use super::Analysis;
-use super::peaks::{DeflectionPeaks, ModalSeries, deflection_peaks, free_propagator};
+use super::peaks::{ModalSeries, deflection_peaks, free_propagator};
 use super::steady::SteadyState;
 use crate::error::{Error, Result, invalid};
 use crate::physics::System;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
-use crate::physics::response::{CabinRecord, History, Peaks};
+use crate::physics::response::{CabinRecord, History};
 use crate::physics::vehicle::ForceTrain;
 
 /// The largest (fastest rate × Δt) of the train's steps.
@@ -52,11 +52,11 @@ pub fn train_passage(
     let mut q = Vec::with_capacity((steps + 1) * n);
     let mut state = vec![0.0; 2 * n];
     let (mut g0, mut g1) = (vec![0.0; n], vec![0.0; n]);
-    let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
-    train.generalized_forces(&basis, 0.0, &mut g0, &mut lo, &mut hi);
+    let mut scratch = vec![0.0; 3 * n];
+    train.generalized_forces(&basis, 0.0, &mut g0, &mut scratch);
     q.extend_from_slice(&state[..n]);
     for k in 1..=steps {
-        train.generalized_forces(&basis, v * dt * k as f64, &mut g1, &mut lo, &mut hi);
+        train.generalized_forces(&basis, v * dt * k as f64, &mut g1, &mut scratch);
         for (j, m) in basis.modes.iter().enumerate() {
             let w2 = m.omega_rad_s * m.omega_rad_s;
             let slope = (g1[j] - g0[j]) / dt;
@@ -73,42 +73,21 @@ pub fn train_passage(
     }
     let t_s: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
     let modal = ModalSeries::new(&basis, q, t_s);
-    let DeflectionPeaks {
-        at_mid,
-        deflection_max,
-        mid1,
-        mid2,
-    } = deflection_peaks(&modal, analysis.stations_per_span);
-    let span = basis.span_m;
+    let dp = deflection_peaks(&modal, analysis.stations_per_span);
     let (f_max, f_min) = train
         .forces_n
         .iter()
         .fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), &f| {
             (a.max(f), b.min(f))
         });
-    let peaks = Peaks {
-        midspan_deflection_max_m: at_mid[0].0,
-        t_at_midspan_max_s: at_mid[0].1,
-        xi_at_midspan_max: v * at_mid[0].1 / span,
-        second_midspan_deflection_max_m: at_mid.get(1).map(|m| m.0),
-        t_at_second_midspan_max_s: at_mid.get(1).map(|m| m.1),
-        xi_at_second_midspan_max: at_mid.get(1).map(|m| v * m.1 / span),
-        deflection_max_m: deflection_max,
-        span_midspan_deflection_max_m: at_mid.iter().map(|m| m.0).collect(),
-        primary_acc_max_m_s2: None,
-        secondary_acc_max_m_s2: None,
-        contact_force_max_n: f_max,
-        contact_force_min_n: f_min,
-        primary_stroke_max_m: None,
-        secondary_stroke_max_m: None,
-    };
+    let peaks = dp.to_peaks(v, basis.span_m, f_max, f_min);
     let t_s = modal.times().to_vec();
     let history = analysis.keep_history.then(|| History {
         envelope: modal.envelope(analysis.stations_per_span),
-        xi_v: t_s.iter().map(|t| v * t / span).collect(),
+        xi_v: t_s.iter().map(|t| v * t / basis.span_m).collect(),
         t_s,
-        midspan_deflection_m: mid1,
-        second_midspan_deflection_m: mid2,
+        midspan_deflection_m: dp.mid1,
+        second_midspan_deflection_m: dp.mid2,
         // No vehicle: no vehicle series.
         ..History::default()
     });

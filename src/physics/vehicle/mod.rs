@@ -11,9 +11,11 @@ use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 mod dimensionless;
+mod maglev_train;
 mod train;
 
 pub use dimensionless::Dimensionless;
+pub use maglev_train::{CarDynamics, MAX_CARS, MAX_FRAMES_PER_CAR, MaglevTrain};
 pub use train::{ForceTrain, MAX_TRAIN_LOADS};
 
 use crate::error::{Result, invalid, require_in, require_positive};
@@ -187,6 +189,8 @@ pub enum Vehicle {
     TwoStage(TwoStage),
     /// A train of constant forces at fixed offsets, no suspension.
     ForceTrain(ForceTrain),
+    /// A distributed-magnet train: cabins with bounce and pitch on levitation frames.
+    MaglevTrain(MaglevTrain),
 }
 
 impl Vehicle {
@@ -197,26 +201,48 @@ impl Vehicle {
             Vehicle::SprungMass(v) => v.validate(),
             Vehicle::TwoStage(v) => v.validate(),
             Vehicle::ForceTrain(v) => v.validate(),
+            Vehicle::MaglevTrain(v) => v.validate(),
         }
     }
 
     /// Whether it has a suspension (a mass on springs); forces and trains of forces have none.
     pub fn has_suspension(&self) -> bool {
-        matches!(self, Vehicle::SprungMass(_) | Vehicle::TwoStage(_))
+        matches!(
+            self,
+            Vehicle::SprungMass(_) | Vehicle::TwoStage(_) | Vehicle::MaglevTrain(_)
+        )
     }
 
-    /// Whether it is a train of several loads.
+    /// Whether it is a train of several loads (of forces, or of levitation frames).
     pub fn is_train(&self) -> bool {
-        matches!(self, Vehicle::ForceTrain(_))
+        matches!(self, Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_))
     }
 
-    /// The static load on the guideway: p0, the weight (m_p + m_s) g, or a train's sum of forces.
+    /// The static load that the contact-force peaks are a dynamic amplification of: the
+    /// vehicle's weight, or for the maglev train the largest static load of one frame (its
+    /// contact forces are per frame). None for a train of given forces, which has no dynamic
+    /// force.
+    pub fn contact_static_load_n(&self) -> Option<f64> {
+        match self {
+            Vehicle::ForceTrain(_) => None,
+            Vehicle::MaglevTrain(t) => Some(
+                t.static_frame_loads_n()
+                    .into_iter()
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ),
+            _ => Some(self.weight_n()),
+        }
+    }
+
+    /// The static load on the guideway: p0, the weight (m_p + m_s) g, or a train's sum of
+    /// forces or its whole weight.
     pub fn weight_n(&self) -> f64 {
         match self {
             Vehicle::MovingForce(f) => f.force_n,
             Vehicle::SprungMass(s) => s.mass_kg * G_M_S2,
             Vehicle::TwoStage(t) => t.total_mass_kg() * G_M_S2,
             Vehicle::ForceTrain(t) => t.weight_n(),
+            Vehicle::MaglevTrain(t) => t.weight_n(),
         }
     }
 
@@ -242,8 +268,8 @@ impl Vehicle {
                 ss.pulsating_rad_s = f.pulsating_frequency_rad_s;
                 ss.highest_rate = f.pulsating_frequency_rad_s;
             }
-            // A train is not stepped by the crossing (`regime::train`): no states.
-            Vehicle::ForceTrain(_) => {}
+            // A train is not stepped by the crossing (`regime::train`, `regime::maglev`).
+            Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => {}
             Vehicle::SprungMass(s) => {
                 // m ÿ = −k (y + u) − c (ẏ + u̇);  f = W − k (y + u) − c (ẏ + u̇).
                 let (k, c, m) = (s.stiffness_n_per_m, s.damping_ns_per_m, s.mass_kg);

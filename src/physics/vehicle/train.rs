@@ -86,38 +86,22 @@ impl ForceTrain {
     /// The generalized forces Q_n = Σ_k F_k ψ̄_n,k into `out`, with the train's front at `s_m`
     /// from the unit's start: ψ̄ is ψ at a point load, or its mean over a spread load's length,
     /// counting only the part on the unit (ψ = 0 off it), from the shapes' exact
-    /// antiderivatives. `lo` and `hi` hold one value a mode.
+    /// antiderivatives (`ModalBasis::spread_shapes`). `scratch` holds three values a mode.
     pub fn generalized_forces(
         &self,
         basis: &ModalBasis,
         s_m: f64,
         out: &mut [f64],
-        lo: &mut [f64],
-        hi: &mut [f64],
+        scratch: &mut [f64],
     ) {
+        let n = out.len();
+        let (shapes, rest) = scratch.split_at_mut(n);
+        let (lo, hi) = rest.split_at_mut(n);
         out.fill(0.0);
-        let unit = basis.unit_length_m();
-        let l = self.load_length_m;
         for (&f, &a) in self.forces_n.iter().zip(&self.offsets_m) {
-            let front = s_m - a;
-            if l == 0.0 {
-                if (0.0..=unit).contains(&front) {
-                    basis.shapes_at(front, hi);
-                    for (o, p) in out.iter_mut().zip(hi.iter()) {
-                        *o += f * p;
-                    }
-                }
-                continue;
-            }
-            let (x0, x1) = ((front - l).max(0.0), front.min(unit));
-            if x1 <= x0 {
-                continue;
-            }
-            // (F/ℓ) ∫ ψ over the loaded part.
-            basis.integrals_at(x0, lo);
-            basis.integrals_at(x1, hi);
-            for ((o, a0), a1) in out.iter_mut().zip(lo.iter()).zip(hi.iter()) {
-                *o += f / l * (a1 - a0);
+            basis.spread_shapes(s_m - a, self.load_length_m, shapes, None, lo, hi);
+            for (o, p) in out.iter_mut().zip(shapes.iter()) {
+                *o += f * p;
             }
         }
     }

@@ -1,0 +1,370 @@
+//! The distributed-magnet maglev train (`model = "maglev-train"`) against its limits: one
+//! central frame is the two-stage vehicle, the uncoupled and the softly suspended trains are
+//! the train of moving forces, a spread magnet scales each mode by sin(nπa/2L)/(nπa/2L), and a
+//! long uniform train leaves the closed-form residual vibration.
+
+use maglev_design::io::problem::parse;
+use maglev_design::io::writer::to_toml;
+use maglev_design::physics::guideway::SpanChain;
+use maglev_design::physics::vehicle::MaglevTrain;
+use maglev_design::{
+    Analysis, Beam, Coupling, Guideway, Layout, Resolution, System, TwoStage, Vehicle, kmh_to_m_s,
+    steady_state,
+};
+
+use std::f64::consts::PI;
+
+/// The Emsland concrete beam (ANL-92/19 Table 1).
+fn concrete(modes: usize, zeta: f64) -> Beam {
+    Beam::from_first_frequency(
+        Layout::SingleSpan,
+        24.858,
+        36.8e3 / 9.80665,
+        6.5,
+        zeta,
+        modes,
+    )
+    .unwrap()
+}
+
+/// The TR06 train: `cars` cars of 25.5 m on 4 frames of 8 t, magnets of 6.192 m, the
+/// report's suspension frame by frame (Eq. 31 against each frame's share of the car).
+fn tr06_train(cars: usize, fp_hz: f64) -> MaglevTrain {
+    let (mf, mc, frames) = (8000.0, 29200.0, 4usize);
+    let share = mf + mc / frames as f64;
+    let (wp, ws) = (2.0 * PI * fp_hz, 2.0 * PI * 0.8);
+    let positions = MaglevTrain::evenly_spaced(25.5, frames);
+    MaglevTrain {
+        cars,
+        car_length_m: 25.5,
+        secondary_positions_m: positions.clone(),
+        frame_positions_m: positions,
+        magnet_length_m: 6.192,
+        frame_mass_kg: mf,
+        cabin_mass_kg: mc,
+        cabin_pitch_inertia_kg_m2: 1.6e6,
+        primary_stiffness_n_per_m: share * wp * wp,
+        primary_damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        secondary_stiffness_n_per_m: mc / frames as f64 * ws * ws,
+        secondary_damping_ns_per_m: 2.0 * 0.3 * mc / frames as f64 * ws,
+    }
+}
+
+/// A finer RK4 than the default (ρΔt 0.1 against 0.45), for comparisons at 1e-3.
+fn fine() -> Analysis {
+    Analysis::default()
+        .with_history()
+        .with_resolution(Resolution {
+            max_omega_dt: 0.1,
+            ..Resolution::default()
+        })
+}
+
+fn steady(
+    g: impl Into<Guideway>,
+    v: Vehicle,
+    kmh: f64,
+    a: &Analysis,
+) -> maglev_design::SteadyState {
+    steady_state(&System::new(g.into(), v), kmh_to_m_s(kmh), a).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn one_car_on_one_central_frame_with_a_point_magnet_is_the_two_stage_vehicle() {
+    // Nothing excites the pitch, and the frame is the primary mass: the report's TR06 car
+    // (m_p 32 t, m_s 29.2 t, 7 Hz/0.4, 0.8 Hz/0.3). The two-stage vehicle is stepped by the
+    // exponential integrator, the train by RK4: peaks agree within 1e-3.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let train = MaglevTrain {
+        cars: 1,
+        car_length_m: 25.5,
+        frame_positions_m: vec![12.75],
+        secondary_positions_m: vec![12.75],
+        magnet_length_m: 0.0,
+        frame_mass_kg: 32000.0,
+        cabin_mass_kg: 29200.0,
+        cabin_pitch_inertia_kg_m2: 1.6e6,
+        primary_stiffness_n_per_m: t.primary_stiffness_n_per_m,
+        primary_damping_ns_per_m: t.primary_damping_ns_per_m,
+        secondary_stiffness_n_per_m: t.secondary_stiffness_n_per_m,
+        secondary_damping_ns_per_m: t.secondary_damping_ns_per_m,
+    };
+    assert!(!train.has_pitch());
+    for kmh in [200.0, 400.0] {
+        let two = steady(
+            concrete(5, 0.02),
+            Vehicle::TwoStage(t.clone()),
+            kmh,
+            &fine(),
+        )
+        .peaks;
+        let mt = steady(
+            concrete(5, 0.02),
+            Vehicle::MaglevTrain(train.clone()),
+            kmh,
+            &fine(),
+        )
+        .peaks;
+        for (what, a, b) in [
+            (
+                "midspan",
+                mt.midspan_deflection_max_m,
+                two.midspan_deflection_max_m,
+            ),
+            ("force max", mt.contact_force_max_n, two.contact_force_max_n),
+            ("force min", mt.contact_force_min_n, two.contact_force_min_n),
+            (
+                "cabin",
+                mt.secondary_acc_max_m_s2.unwrap(),
+                two.secondary_acc_max_m_s2.unwrap(),
+            ),
+            (
+                "frame",
+                mt.primary_acc_max_m_s2.unwrap(),
+                two.primary_acc_max_m_s2.unwrap(),
+            ),
+            (
+                "gap",
+                mt.primary_stroke_max_m.unwrap(),
+                two.primary_stroke_max_m.unwrap(),
+            ),
+        ] {
+            assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
+        }
+    }
+}
+
+/// The deflection peaks of the train against those of its static loads as a force train.
+fn against_force_train(
+    g: impl Into<Guideway> + Clone,
+    train: &MaglevTrain,
+    coupling: Coupling,
+    kmh: f64,
+) -> f64 {
+    let a = fine().with_coupling(coupling);
+    let mt = steady(g.clone(), Vehicle::MaglevTrain(train.clone()), kmh, &a).peaks;
+    let ft = steady(g, Vehicle::ForceTrain(train.static_force_train()), kmh, &a).peaks;
+    let scale = ft.deflection_max_m;
+    assert_eq!(
+        mt.span_midspan_deflection_max_m.len(),
+        ft.span_midspan_deflection_max_m.len()
+    );
+    mt.span_midspan_deflection_max_m
+        .iter()
+        .zip(&ft.span_midspan_deflection_max_m)
+        .map(|(a, b)| (a - b).abs() / scale)
+        .fold(
+            (mt.deflection_max_m - ft.deflection_max_m).abs() / scale,
+            f64::max,
+        )
+}
+
+fn three_spans() -> SpanChain {
+    SpanChain {
+        spans_m: vec![24.768, 24.768, 31.0],
+        continuous: true,
+        bearing_stiffness_n_per_m: None,
+        bending_stiffness_n_m2: vec![2.45e10; 3],
+        mass_kg_per_m: vec![3750.0; 3],
+        damping_ratio: 0.02,
+        modes: 6,
+        elements_per_span: 0,
+    }
+}
+
+#[test]
+fn uncoupled_the_train_loads_the_guideway_as_its_static_force_train() {
+    // Uncoupled, the guideway feels the frames' static loads alone: exactly the force train
+    // (integrated exactly per step), here the two-car train over single spans (four units
+    // under it at once) and over an unequal continuous 3-span chain. Within 1e-3 of the peak.
+    for kmh in [150.0, 400.0] {
+        let e = against_force_train(
+            concrete(4, 0.02),
+            &tr06_train(2, 7.0),
+            Coupling::Uncoupled,
+            kmh,
+        );
+        assert!(e < 1e-3, "beam, {kmh} km/h: {e}");
+        let e = against_force_train(three_spans(), &tr06_train(2, 7.0), Coupling::Uncoupled, kmh);
+        assert!(e < 1e-3, "chain, {kmh} km/h: {e}");
+    }
+}
+
+#[test]
+fn a_train_on_soft_primary_suspensions_is_the_train_of_moving_forces() {
+    // With a 0.1 Hz primary the frames barely push back on the guideway: coupled, the train's
+    // deflections come within 1e-3 of the force train's; with the real 7 Hz they do not
+    // (the suspension's dynamic force is several per cent at 400 km/h).
+    let soft = against_force_train(
+        concrete(4, 0.02),
+        &tr06_train(2, 0.1),
+        Coupling::Coupled,
+        400.0,
+    );
+    assert!(soft < 1e-3, "soft: {soft}");
+    let real = against_force_train(
+        concrete(4, 0.02),
+        &tr06_train(2, 7.0),
+        Coupling::Coupled,
+        400.0,
+    );
+    assert!(real > 1e-2, "the real suspension should matter: {real}");
+}
+
+#[test]
+fn a_magnets_mean_mode_is_the_point_value_times_the_sinc_factor() {
+    // ψ̄_n over [c − a/2, c + a/2] of sin(nπx/L) is sin(nπc/L) · sin(nπa/2L)/(nπa/2L); and
+    // its rate d/dc matches a central difference, on and partly off the unit.
+    let b = concrete(5, 0.02).modal_basis().unwrap();
+    let l = 24.858;
+    let n = b.len();
+    let (mut mean, mut rate, mut lo, mut hi) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut point = vec![0.0; n];
+    for a in [1.0, 6.192, 12.0] {
+        for c in [7.0, 12.429, 17.5] {
+            b.spread_shapes(c + 0.5 * a, a, &mut mean, None, &mut lo, &mut hi);
+            b.shapes_at(c, &mut point);
+            for k in 0..n {
+                let x = (k + 1) as f64 * PI * a / (2.0 * l);
+                let expect = point[k] * x.sin() / x;
+                assert!(
+                    (mean[k] - expect).abs() < 1e-12 * point[k].abs().max(1.0),
+                    "a {a} c {c} n {}",
+                    k + 1
+                );
+            }
+        }
+    }
+    let chain = three_spans();
+    let cb = Guideway::Chain(chain).modal_basis().unwrap();
+    let n = cb.len();
+    let (mut mean, mut rate2, mut lo, mut hi) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut m1, mut m2) = (vec![0.0; n], vec![0.0; n]);
+    rate.resize(n, 0.0);
+    let h = 1e-5;
+    for front in [3.0, 20.0, 40.0, 77.0, 82.0] {
+        cb.spread_shapes(front, 6.192, &mut mean, Some(&mut rate2), &mut lo, &mut hi);
+        cb.spread_shapes(front + h, 6.192, &mut m1, None, &mut lo, &mut hi);
+        cb.spread_shapes(front - h, 6.192, &mut m2, None, &mut lo, &mut hi);
+        for k in 0..n {
+            let fd = (m1[k] - m2[k]) / (2.0 * h);
+            let scale = rate2.iter().fold(0.0f64, |s, r| s.max(r.abs()));
+            assert!(
+                (fd - rate2[k]).abs() < 1e-5 * scale,
+                "front {front} mode {k}: {fd} against {}",
+                rate2[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_long_uniform_train_leaves_the_residual_of_the_closed_form() {
+    // Ten cars of 25 m whose five 5 m magnets abut: a uniform load 250 m long, uncoupled, on
+    // an undamped one-mode span. Once its front has crossed the span, mode 1 oscillates about
+    // its static value with amplitude |cos πr|/|4r² − 1| of it, r = f1 L/V (docs/model.md
+    // §11), read off the midspan history while the whole span is loaded: within 2e-3.
+    let l = 25.0;
+    let g = Beam::from_first_frequency(Layout::SingleSpan, l, 4000.0, 5.0, 0.0, 1).unwrap();
+    let mut train = tr06_train(10, 7.0);
+    train.car_length_m = l;
+    train.frame_positions_m = MaglevTrain::evenly_spaced(l, 5);
+    train.secondary_positions_m = train.frame_positions_m.clone();
+    train.magnet_length_m = 5.0;
+    for r in [0.7, 1.2] {
+        let v = 5.0 * l / r;
+        let a = Analysis::default()
+            .with_history()
+            .with_coupling(Coupling::Uncoupled);
+        let h = steady_state(
+            &System::new(
+                Guideway::Beam(g.clone()),
+                Vehicle::MaglevTrain(train.clone()),
+            ),
+            v,
+            &a,
+        )
+        .unwrap()
+        .history
+        .unwrap();
+        let window: Vec<f64> = h
+            .t_s
+            .iter()
+            .zip(&h.midspan_deflection_m)
+            .filter(|(t, _)| **t > 1.05 * l / v && **t < 9.5 * l / v)
+            .map(|(_, w)| *w)
+            .collect();
+        let (lo, hi) = window
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), w| {
+                (a.min(*w), b.max(*w))
+            });
+        let ratio = (hi - lo) / (hi + lo);
+        let expect = (PI * r).cos().abs() / (4.0 * r * r - 1.0).abs();
+        assert!(
+            (ratio - expect).abs() < 2e-3,
+            "r {r}: {ratio} against {expect}"
+        );
+    }
+}
+
+#[test]
+fn the_shipped_train_reads_writes_and_reads_back_alike() {
+    let text = std::fs::read_to_string("problems/tr06_train_emsland_concrete.toml").unwrap();
+    let s = parse(&text, "tr06_train_emsland_concrete.toml", "x").unwrap();
+    let Vehicle::MaglevTrain(t) = &s.system.vehicle else {
+        panic!("not a maglev train");
+    };
+    // Eq. 31 frame by frame: k_p = (m_f + m_c/F)(2π·7)², k_s = (m_c/F)(2π·0.8)².
+    assert!(
+        rel(
+            t.primary_stiffness_n_per_m,
+            15300.0 * (2.0 * PI * 7.0).powi(2)
+        ) < 1e-12
+    );
+    assert!(
+        rel(
+            t.secondary_stiffness_n_per_m,
+            7300.0 * (2.0 * PI * 0.8).powi(2)
+        ) < 1e-12
+    );
+    assert_eq!(t.frame_positions_m, vec![3.1875, 9.5625, 15.9375, 22.3125]);
+    let back = parse(&to_toml(&s).unwrap(), "back.toml", "x").unwrap();
+    assert_eq!(back.system.vehicle, s.system.vehicle);
+}
+
+#[test]
+fn four_modes_carry_the_shipped_trains_peaks_as_eight_do() {
+    // The shipped single-span problem keeps 4 modes: its magnets, a quarter span long, filter
+    // the higher ones (mode 5's static share at midspan is 1/625 of mode 1's, before the
+    // filter), and the suspension filters them from the cabin. At 400 km/h, coupled, 4 modes
+    // and 8 agree within 1 % on the deflection, the frame force and the cabin's acceleration.
+    let a = Analysis::default();
+    let run = |modes| {
+        steady(
+            concrete(modes, 0.02),
+            Vehicle::MaglevTrain(tr06_train(2, 7.0)),
+            400.0,
+            &a,
+        )
+        .peaks
+    };
+    let (p4, p8) = (run(4), run(8));
+    for (what, x, y) in [
+        ("deflection", p4.deflection_max_m, p8.deflection_max_m),
+        ("force", p4.contact_force_max_n, p8.contact_force_max_n),
+        (
+            "cabin",
+            p4.secondary_acc_max_m_s2.unwrap(),
+            p8.secondary_acc_max_m_s2.unwrap(),
+        ),
+    ] {
+        assert!(rel(x, y) < 1e-2, "{what}: {x} with 4 modes, {y} with 8");
+    }
+}
