@@ -40,7 +40,18 @@ fn every_shipped_problem_runs() {
     for entry in std::fs::read_dir(&problems).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            let out = dir.join(path.file_stem().unwrap());
+            let stem = path.file_stem().unwrap();
+            let out = dir.join(stem);
+            // A design study replays its shipped evaluations (as the README's main job does):
+            // the optimiser is tested on its own; here the whole run and its report are.
+            let shipped = problems
+                .join("../reports")
+                .join(stem)
+                .join("evaluations.jsonl");
+            if shipped.exists() {
+                std::fs::create_dir_all(&out).unwrap();
+                std::fs::copy(&shipped, out.join("evaluations.jsonl")).unwrap();
+            }
             let o = run(&[
                 "run",
                 path.to_str().unwrap(),
@@ -65,6 +76,15 @@ fn every_shipped_problem_runs() {
                 assert!(!out.join("optimum.toml").exists());
             }
             assert!(!s["cases"].as_array().unwrap().is_empty());
+            // The shipped record must be this code's (its fingerprint matched): otherwise
+            // nothing replays, and the committed report is stale.
+            if shipped.exists() {
+                assert!(
+                    s["design"]["evaluations_replayed"].as_u64().unwrap() > 0,
+                    "reports/{} is not this code's: rerun the README's main job",
+                    stem.display()
+                );
+            }
             let c = run(&["check", path.to_str().unwrap()]);
             assert!(c.status.success());
             count += 1;
@@ -239,6 +259,11 @@ fn bad_input_exits_2_and_names_the_key() {
     // The shipped distributed-magnet train.
     let maglev = std::fs::read_to_string("problems/tr06_train_emsland_concrete.toml").unwrap();
     assert_eq!(check_text("maglev-ok", &maglev).status.code(), Some(0));
+    let from_rest = maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 50");
+    assert_eq!(
+        check_text("maglev-from-rest-ok", &from_rest).status.code(),
+        Some(0)
+    );
     let cases: Vec<(&str, String, &str)> = vec![
         (
             "missing",
@@ -655,9 +680,14 @@ fn bad_input_exits_2_and_names_the_key() {
             "vehicle.model",
         ),
         (
-            "maglev-from-rest",
-            maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 10"),
+            "maglev-line",
+            maglev.replace("regime = \"steady\"", "regime = \"line\"\nunits = 10"),
             "analysis.regime",
+        ),
+        (
+            "maglev-from-rest-too-many-units",
+            maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 51"),
+            "analysis.units",
         ),
         (
             "maglev-no-cabin-inertia",

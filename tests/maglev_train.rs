@@ -8,8 +8,8 @@ use maglev_design::io::writer::to_toml;
 use maglev_design::physics::guideway::SpanChain;
 use maglev_design::physics::vehicle::MaglevTrain;
 use maglev_design::{
-    Analysis, Beam, Coupling, Guideway, Layout, Resolution, System, TwoStage, Vehicle, kmh_to_m_s,
-    steady_state,
+    Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, System, TwoStage, Vehicle,
+    from_rest, kmh_to_m_s, steady_state,
 };
 
 use std::f64::consts::PI;
@@ -73,26 +73,61 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// One car on one central frame with a point magnet, carrying the two-stage vehicle `t`: its
+/// primary mass on the frame, its secondary mass in the cabin.
+fn central_point_frame(t: &TwoStage) -> MaglevTrain {
+    MaglevTrain {
+        cars: 1,
+        car_length_m: 25.5,
+        frame_positions_m: vec![12.75],
+        secondary_positions_m: vec![12.75],
+        magnet_length_m: 0.0,
+        frame_mass_kg: t.primary_mass_kg,
+        cabin_mass_kg: t.secondary_mass_kg,
+        cabin_pitch_inertia_kg_m2: 1.6e6,
+        primary_stiffness_n_per_m: t.primary_stiffness_n_per_m,
+        primary_damping_ns_per_m: t.primary_damping_ns_per_m,
+        secondary_stiffness_n_per_m: t.secondary_stiffness_n_per_m,
+        secondary_damping_ns_per_m: t.secondary_damping_ns_per_m,
+    }
+}
+
+/// The peaks two runs are compared on: midspan, forces, cabin and frame accelerations, gap.
+fn vehicle_pairs(a: &Peaks, b: &Peaks) -> [(&'static str, f64, f64); 6] {
+    let opt = |x: Option<f64>| x.unwrap();
+    [
+        (
+            "midspan",
+            a.midspan_deflection_max_m,
+            b.midspan_deflection_max_m,
+        ),
+        ("force max", a.contact_force_max_n, b.contact_force_max_n),
+        ("force min", a.contact_force_min_n, b.contact_force_min_n),
+        (
+            "cabin",
+            opt(a.secondary_acc_max_m_s2),
+            opt(b.secondary_acc_max_m_s2),
+        ),
+        (
+            "frame",
+            opt(a.primary_acc_max_m_s2),
+            opt(b.primary_acc_max_m_s2),
+        ),
+        (
+            "gap",
+            opt(a.primary_stroke_max_m),
+            opt(b.primary_stroke_max_m),
+        ),
+    ]
+}
+
 #[test]
 fn one_car_on_one_central_frame_with_a_point_magnet_is_the_two_stage_vehicle() {
     // Nothing excites the pitch, and the frame is the primary mass: the report's TR06 car
     // (m_p 32 t, m_s 29.2 t, 7 Hz/0.4, 0.8 Hz/0.3). The two-stage vehicle is stepped by the
     // exponential integrator, the train by RK4: peaks agree within 1e-3.
     let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
-    let train = MaglevTrain {
-        cars: 1,
-        car_length_m: 25.5,
-        frame_positions_m: vec![12.75],
-        secondary_positions_m: vec![12.75],
-        magnet_length_m: 0.0,
-        frame_mass_kg: 32000.0,
-        cabin_mass_kg: 29200.0,
-        cabin_pitch_inertia_kg_m2: 1.6e6,
-        primary_stiffness_n_per_m: t.primary_stiffness_n_per_m,
-        primary_damping_ns_per_m: t.primary_damping_ns_per_m,
-        secondary_stiffness_n_per_m: t.secondary_stiffness_n_per_m,
-        secondary_damping_ns_per_m: t.secondary_damping_ns_per_m,
-    };
+    let train = central_point_frame(&t);
     assert!(!train.has_pitch());
     for kmh in [200.0, 400.0] {
         let two = steady(
@@ -109,30 +144,7 @@ fn one_car_on_one_central_frame_with_a_point_magnet_is_the_two_stage_vehicle() {
             &fine(),
         )
         .peaks;
-        for (what, a, b) in [
-            (
-                "midspan",
-                mt.midspan_deflection_max_m,
-                two.midspan_deflection_max_m,
-            ),
-            ("force max", mt.contact_force_max_n, two.contact_force_max_n),
-            ("force min", mt.contact_force_min_n, two.contact_force_min_n),
-            (
-                "cabin",
-                mt.secondary_acc_max_m_s2.unwrap(),
-                two.secondary_acc_max_m_s2.unwrap(),
-            ),
-            (
-                "frame",
-                mt.primary_acc_max_m_s2.unwrap(),
-                two.primary_acc_max_m_s2.unwrap(),
-            ),
-            (
-                "gap",
-                mt.primary_stroke_max_m.unwrap(),
-                two.primary_stroke_max_m.unwrap(),
-            ),
-        ] {
+        for (what, a, b) in vehicle_pairs(&mt, &two) {
             assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
         }
     }
@@ -366,5 +378,156 @@ fn four_modes_carry_the_shipped_trains_peaks_as_eight_do() {
         ),
     ] {
         assert!(rel(x, y) < 1e-2, "{what}: {x} with 4 modes, {y} with 8");
+    }
+}
+
+fn from_rest_peaks(
+    g: impl Into<Guideway>,
+    v: Vehicle,
+    kmh: f64,
+    units: usize,
+    a: &Analysis,
+) -> Vec<Peaks> {
+    let s = System::new(g.into(), v);
+    from_rest(&s, kmh_to_m_s(kmh), units, a).unwrap().per_unit
+}
+
+#[test]
+fn from_rest_uncoupled_every_unit_deflects_as_the_force_train_passes_one() {
+    // Uncoupled, every unit is at rest when the front reaches it and feels the static loads
+    // alone, so each unit of the line deflects exactly as the force train's passage over one
+    // (integrated exactly): every midspan and the largest deflection within 1e-3 of the peak,
+    // on single spans (four units under the train at once) and on the 3-span chain.
+    let train = tr06_train(2, 7.0);
+    let a = fine().with_coupling(Coupling::Uncoupled);
+    let ft = |g: Guideway| {
+        steady(
+            g,
+            Vehicle::ForceTrain(train.static_force_train()),
+            400.0,
+            &a,
+        )
+    };
+    for (g, units) in [
+        (Guideway::from(concrete(4, 0.02)), 6),
+        (Guideway::from(three_spans()), 2),
+    ] {
+        let want = ft(g.clone()).peaks;
+        let got = from_rest_peaks(g, Vehicle::MaglevTrain(train.clone()), 400.0, units, &a);
+        assert_eq!(got.len(), units);
+        for (j, p) in got.iter().enumerate() {
+            let scale = want.deflection_max_m;
+            let mut e = (p.deflection_max_m - want.deflection_max_m).abs() / scale;
+            for (x, y) in p
+                .span_midspan_deflection_max_m
+                .iter()
+                .zip(&want.span_midspan_deflection_max_m)
+            {
+                e = e.max((x - y).abs() / scale);
+            }
+            assert!(e < 1e-3, "unit {j} of {units}: {e}");
+        }
+    }
+}
+
+#[test]
+fn from_rest_one_central_frame_is_the_two_stage_vehicle_from_rest() {
+    // The limit of the first test, now from rest over four units: unit by unit, the train's
+    // peaks match the two-stage vehicle's run from rest (its own exponential crossing) within
+    // 1e-3, coupled at 400 km/h.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let train = central_point_frame(&t);
+    let two = from_rest_peaks(concrete(5, 0.02), Vehicle::TwoStage(t), 400.0, 4, &fine());
+    let mt = from_rest_peaks(
+        concrete(5, 0.02),
+        Vehicle::MaglevTrain(train),
+        400.0,
+        4,
+        &fine(),
+    );
+    for (j, (m, w)) in mt.iter().zip(&two).enumerate() {
+        for (what, a, b) in vehicle_pairs(m, w) {
+            assert!(rel(a, b) < 1e-3, "unit {j}, {what}: {a} against {b}");
+        }
+    }
+}
+
+#[test]
+fn from_rest_the_shipped_train_settles_to_its_steady_state() {
+    // The report's own route to the steady state (§3.1), independent of the fixed point: the
+    // run from rest, unit after unit, approaches what the unit map's fixed point gives. The
+    // entry state contracts by about ρ = 0.73 a unit (the cabin's 0.8 Hz bounce at ζ 0.3), so
+    // 30 units leave 0.73^30 ≈ 8e-5 of the start's disturbance: the last unit's peaks within
+    // 1e-3 of the steady ones, the first unit's not (the approach is felt).
+    let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
+    let a = Analysis::default();
+    let st = steady(concrete(4, 0.02), train.clone(), 400.0, &a).peaks;
+    let fr = from_rest_peaks(concrete(4, 0.02), train, 400.0, 30, &a);
+    let pick = |p: &Peaks| {
+        [
+            p.midspan_deflection_max_m,
+            p.contact_force_max_n,
+            p.contact_force_min_n,
+            p.secondary_acc_max_m_s2.unwrap(),
+            p.primary_acc_max_m_s2.unwrap(),
+            p.primary_stroke_max_m.unwrap(),
+            p.secondary_stroke_max_m.unwrap(),
+        ]
+    };
+    let worst = |p: &Peaks| {
+        pick(p)
+            .iter()
+            .zip(pick(&st))
+            .map(|(a, b)| rel(*a, b))
+            .fold(0.0, f64::max)
+    };
+    let (first, last) = (worst(&fr[0]), worst(&fr[29]));
+    assert!(last < 1e-3, "last unit: {last}");
+    assert!(first > 1e-2, "first unit: {first}");
+}
+
+#[test]
+fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
+    // Convergence in the time step: Lawson's RK4 at the default ρΔt = 0.45 (and the highest
+    // mode sampled at ω_NΔt = 0.8) against a step four times finer, for the shipped train on
+    // the concrete span and on the 3-span chain, coupled at 400 km/h. RK4's error falls as
+    // Δt⁴, so the finer run is 256 times closer to the limit: every peak within 1e-4. The gap
+    // y_f + ū_f is the difference of the frame's motion and the guideway's, ten times smaller
+    // than either, so its error is measured on the deflection's scale.
+    let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
+    let coarse = Analysis::default();
+    let r = Resolution::default();
+    let fine = Analysis::default().with_resolution(Resolution {
+        max_omega_dt: r.max_omega_dt / 4.0,
+        max_mode_omega_dt: r.max_mode_omega_dt / 4.0,
+        ..r
+    });
+    for g in [
+        Guideway::from(concrete(4, 0.02)),
+        Guideway::from(three_spans()),
+    ] {
+        let a = steady(g.clone(), train.clone(), 400.0, &coarse);
+        let b = steady(g, train.clone(), 400.0, &fine);
+        assert!(b.steps_per_unit >= 4 * a.steps_per_unit - 4);
+        let (a, b) = (a.peaks, b.peaks);
+        for (what, x, y) in [
+            ("deflection", a.deflection_max_m, b.deflection_max_m),
+            ("force max", a.contact_force_max_n, b.contact_force_max_n),
+            ("force min", a.contact_force_min_n, b.contact_force_min_n),
+            (
+                "cabin",
+                a.secondary_acc_max_m_s2.unwrap(),
+                b.secondary_acc_max_m_s2.unwrap(),
+            ),
+            (
+                "frame",
+                a.primary_acc_max_m_s2.unwrap(),
+                b.primary_acc_max_m_s2.unwrap(),
+            ),
+        ] {
+            assert!(rel(x, y) < 1e-4, "{what}: {x} against {y}");
+        }
+        let gap = (a.primary_stroke_max_m.unwrap() - b.primary_stroke_max_m.unwrap()).abs();
+        assert!(gap < 1e-4 * b.deflection_max_m, "gap: {gap} m");
     }
 }

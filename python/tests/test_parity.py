@@ -2,23 +2,31 @@
 the last bit, and the same report."""
 
 import json
+import shutil
 import tomllib
 
 import pytest
 
 import maglev_design as md
-from conftest import PROBLEMS, run_cli
+from conftest import PROBLEMS, ROOT, run_cli
 
 
 @pytest.mark.parametrize("problem", PROBLEMS, ids=lambda p: p.stem)
 def test_the_same_numbers_as_the_cli(problem, cli, tmp_path):
     out = tmp_path / "cli"
+    # A design study replays its shipped evaluations on both sides (the optimiser itself is
+    # tested in test_design.py): the parity here is of everything else.
+    shipped = ROOT / "reports" / problem.stem
+    replay = shipped if (shipped / "evaluations.jsonl").exists() else None
+    if replay is not None:
+        out.mkdir(parents=True)
+        shutil.copy(replay / "evaluations.jsonl", out / "evaluations.jsonl")
     o = run_cli(cli, problem, out)
     # 3: a design study with no feasible design (the steel suspension study); it still
     # writes its summary.
     assert o.returncode in (0, 3), o.stderr
     expected = json.loads((out / "summary.json").read_text())
-    result = md.load(problem).run()
+    result = md.load(problem).run(replay_dir=replay)
     # dict equality compares every float exactly: the JSON text is the core's, and both
     # parse it with the same shortest round-trip representation.
     assert result.to_dict() == expected

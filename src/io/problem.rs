@@ -359,6 +359,9 @@ fn read_analysis(a: &Reader<'_>, system: &System) -> Result<AnalysisSettings, Pr
     })
 }
 
+/// The most units of a maglev train's run from rest (its state holds them all).
+const MAX_TRAIN_UNITS: i64 = 50;
+
 /// The default line of a line run, m.
 const DEFAULT_LINE_LENGTH_M: f64 = 2000.0;
 
@@ -375,10 +378,11 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
             None => Ok(()),
         }
     };
-    if system.vehicle.is_train() && name != "steady" {
-        let why = if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
-            "\"steady\" for a maglev train: its periodic steady state is found directly; runs \
-             from rest and line runs are not built for trains yet (docs/model.md §12)"
+    let maglev = matches!(system.vehicle, Vehicle::MaglevTrain(_));
+    if system.vehicle.is_train() && !(name == "steady" || maglev && name == "from-rest") {
+        let why = if maglev {
+            "\"steady\" or \"from-rest\" for a maglev train: line runs (roughness, profiles, \
+             curves) are not built for trains yet (docs/model.md §12)"
         } else {
             "\"steady\" for a train of forces: every unit is at rest when the train arrives and \
              responds alike, so its passage over one unit is the whole answer"
@@ -405,8 +409,10 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
                 "line_length_m",
                 "only with regime = \"line\" on a rigid guideway",
             )?;
+            // A maglev train's run carries every unit of the line in its state.
+            let most = if maglev { MAX_TRAIN_UNITS } else { 10_000 };
             Regime::FromRest {
-                units: a.integer("units", 1, 10_000)?.unwrap_or(1),
+                units: a.integer("units", 1, most)?.unwrap_or(1),
             }
         }
         _ if rigid => {

@@ -225,28 +225,11 @@ pub fn history_charts(
             .map(|t| first.speed_m_s * t / span)
             .collect()
     };
-    let x_label = "load position ξ_v = vt/L";
+    let x_label = HISTORY_X_LABEL;
 
     // A rigid guideway does not deflect: no deflection chart.
     if study.system.guideway.is_flexible() {
-        let c = deflection_history_chart(&hist, title("Midspan deflection"), x_label, &xi);
-        let what = if study.system.vehicle.is_train() {
-            "while the train passes the unit and for one more unit length of travel after its last load has left"
-        } else {
-            "while the load crosses the unit and while the unit vibrates freely after it has left (two unit lengths of travel)"
-        };
-        report.add(
-            &format!("{prefix}history_deflection.svg"),
-            &c,
-            &format!("Deflection at the midspans {what}."),
-        )?;
-        super::guideway::envelope_chart(
-            report,
-            study,
-            &hist,
-            title("Deflection envelope"),
-            prefix,
-        )?;
+        deflection_histories(report, study, &hist, &title, &xi, prefix)?;
     }
 
     let series_chart =
@@ -316,6 +299,32 @@ pub fn history_charts(
         report.add(&format!("{prefix}history_gap.svg"), &c, "Change of the gap between the primary mass and the guideway (primary suspension stroke).")?;
     }
     Ok(())
+}
+
+/// The x axis of the history charts.
+const HISTORY_X_LABEL: &str = "load position ξ_v = vt/L";
+
+/// The midspan deflections over time and the deflection envelope along the unit.
+fn deflection_histories(
+    report: &mut Report,
+    study: &Study,
+    hist: &[(&CaseResult, &History)],
+    title: &dyn Fn(&str) -> String,
+    xi: &dyn Fn(&History, usize) -> Vec<f64>,
+    prefix: &str,
+) -> Result<(), ReportError> {
+    let c = deflection_history_chart(hist, title("Midspan deflection"), HISTORY_X_LABEL, xi);
+    let what = if study.system.vehicle.is_train() {
+        "while the train passes the unit and for one more unit length of travel after its last load has left"
+    } else {
+        "while the load crosses the unit and while the unit vibrates freely after it has left (two unit lengths of travel)"
+    };
+    report.add(
+        &format!("{prefix}history_deflection.svg"),
+        &c,
+        &format!("Deflection at the midspans {what}."),
+    )?;
+    super::guideway::envelope_chart(report, study, hist, title("Deflection envelope"), prefix)
 }
 
 /// The header: problem name, derived quantities, speeds.

@@ -32,13 +32,16 @@ pub struct FromRest {
 }
 
 /// The vehicle enters the first unit in static equilibrium on a level approach and crosses
-/// `units` identical units, each at rest when reached.
+/// `units` identical units, each at rest when reached (a maglev train: `maglev_from_rest`).
 pub fn from_rest(
     system: &System,
     speed_m_s: f64,
     units: usize,
     analysis: &Analysis,
 ) -> Result<FromRest> {
+    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        return super::maglev::maglev_from_rest(system, t, speed_m_s, units, analysis);
+    }
     march(system, speed_m_s, units, None, analysis)
 }
 

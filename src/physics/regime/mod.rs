@@ -13,7 +13,7 @@ mod steady;
 mod train;
 
 pub use from_rest::{FromRest, from_rest, line, march_to_steady};
-pub use maglev::maglev_steady;
+pub use maglev::{maglev_from_rest, maglev_steady};
 pub use peaks::free_propagator;
 pub use spectral::{Spectral, SpectralRoute, spectral};
 pub use steady::{SteadyState, steady_state};
@@ -98,13 +98,13 @@ struct Prepared {
 fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepared> {
     system.validate()?;
     // The crossing carries one contact point; a train's steady state is `train_passage` or
-    // `maglev_steady`.
+    // `maglev_steady`, a maglev train's run from rest `maglev_from_rest`.
     if system.vehicle.is_train() {
         return Err(invalid(
             "regime",
             "a train",
             "\"steady\" for a train: a train of forces' passage over one unit is the whole \
-             answer; a maglev train's runs from rest are not built yet (docs/model.md §12)",
+             answer; a maglev train's line runs are not built yet (docs/model.md §12)",
         ));
     }
     if !(speed_m_s.is_finite() && speed_m_s > 0.0) {

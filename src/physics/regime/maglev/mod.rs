@@ -1,0 +1,321 @@
+//! The periodic steady state of a distributed-magnet train (`Vehicle::MaglevTrain`) over
+//! identical units, found directly as a fixed point (docs/model.md §12).
+//!
+//! A train longer than a unit loads several units at once, so the state that repeats from
+//! unit to unit is the vehicle's together with the units still under the train. With the
+//! first magnet's front entering "slot 0" (a unit at rest), slots 1..m−1 are the units behind
+//! it, m = ⌈ℓ_train/U⌉ + 1 for a loaded length ℓ_train and a unit length U. Over one unit of
+//! travel the linear map takes [vehicle; slots 1..m−1] at entry to [vehicle; slots 0..m−2] at
+//! exit (slot m−1 is then behind the train and drops out: its free vibration no longer reaches
+//! the train). Its columns are integrated once, all together, and (I − A) z* = b solved.
+//!
+//! The coupled equations (state [y, ẏ, q, q̇] over every slot's modes):
+//! - frame f: the car's M ÿ + C ẏ + K y = −k_p ū_f − c_p ū̇_f on the frame's row
+//!   (`MaglevTrain::car_dynamics`), with ū_f = Σ_slots Σ_n ψ̄_n q_n its magnet's mean
+//!   deflection and ū̇_f = Σ ψ̄_n q̇_n + v Σ (dψ̄_n/dx) q_n its total rate;
+//! - mode n of a slot: q̈ + 2ζω q̇ + ω² q = Σ_f F_f ψ̄_n,f, F_f = W_f − k_p (y_f + ū_f) −
+//!   c_p (ẏ_f + ū̇_f), or F_f = W_f alone uncoupled (Eq. 21's primary form, as the two-stage
+//!   vehicle's).
+//!
+//! They are stepped by Lawson's RK4, the modes' own motion exactly and the rest by RK4 at
+//! ρ·Δt ≤ `max_omega_dt` for its fastest rate ρ (the car's suspension bound with the coupling,
+//! or the rates the magnets meet the modes with). The unit's deflection is then the concatenation of the slots' histories over
+//! the period (slot j is the same unit j periods later), continued freely until the last magnet
+//! has left and travelled one more unit length.
+//!
+//! From rest (`maglev_from_rest`), the slots are the line's units themselves: the train
+//! approaches on rigid ground in static equilibrium (y = 0, every magnet off the units) and
+//! its first magnet's front reaches unit 0 at t = 0; one column is stepped until the last
+//! magnet has left the last unit and travelled one more unit length.
+//!
+//! The equations and their stepping are in `coupled`; the recorded run, its signals and
+//! peaks in `series`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::Analysis;
+use super::from_rest::FromRest;
+use super::peaks::{ModalSeries, free_propagator};
+use super::steady::SteadyState;
+use crate::error::{Result, invalid};
+use crate::physics::System;
+use crate::physics::response::CabinRecord;
+use crate::physics::vehicle::MaglevTrain;
+
+mod coupled;
+mod series;
+
+use coupled::{Coupled, Rk4, Slots, time_grid};
+use series::{Run, VehicleSeries, record_run, summarise};
+
+/// The most samples × guideway coordinates a run from rest may record (8 bytes each).
+const MAX_LINE_RECORD: usize = 40_000_000;
+
+/// The RK4 steps over one unit `maglev_steady` and `maglev_from_rest` take at `speed_m_s`.
+pub fn maglev_time_steps(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    analysis: &Analysis,
+) -> Result<usize> {
+    let basis = system.guideway.modal_basis()?;
+    let cp = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    Ok(time_grid(&cp, train, analysis)?.1)
+}
+
+fn check_speed(system: &System, speed_m_s: f64) -> Result<()> {
+    system.validate()?;
+    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
+        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
+    }
+    Ok(())
+}
+
+/// The steady passage of a maglev train at `speed_m_s`: its peaks, histories and the period's
+/// cabin record.
+pub fn maglev_steady(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    analysis: &Analysis,
+) -> Result<SteadyState> {
+    check_speed(system, speed_m_s)?;
+    let basis = system.guideway.modal_basis()?;
+    let cp = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    let (dt, steps) = time_grid(&cp, train, analysis)?;
+
+    // The unit map's columns: the particular one, then one a component of the entry state.
+    let (d, ne) = (cp.dim(), cp.entry_dim());
+    let mut cols = vec![0.0; d * (ne + 1)];
+    let mut forcing = vec![0.0; ne + 1];
+    forcing[0] = 1.0;
+    for j in 0..ne {
+        cols[(j + 1) * d + embed_index(&cp, j)] = 1.0;
+    }
+    let mut rk = Rk4::new(&cp);
+    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+    for k in 0..steps {
+        rk.step(&cp, k as f64 * dt, dt, &mut cols, &forcing);
+    }
+    let exit = |c: usize| shift(&cp, &cols[c * d..(c + 1) * d]);
+    let a = DMatrix::from_fn(ne, ne, |i, j| exit(j + 1)[i]);
+    let b = DVector::from_vec(exit(0));
+    let (z, rho) = super::steady::solve_unit_map(&a, &b)?;
+    let units_to_settle = units_to_settle(&cp, system, &a, &z);
+
+    // The steady period itself, recorded.
+    let mut x = vec![0.0; d];
+    for (j, zj) in z.iter().enumerate() {
+        x[embed_index(&cp, j)] = *zj;
+    }
+    let run = record_run(&cp, &mut rk, &mut x, dt, steps, steps);
+    let modal = unit_history(&cp, train, &run, &x, dt, steps);
+    let vs = VehicleSeries::new(&cp, train, &run, 0..steps + 1, dt);
+    let s = summarise(&cp, &vs, &modal, vs.worst_cabin(), dt, true, analysis);
+    Ok(SteadyState {
+        peaks: s.peaks,
+        entry_state: z.iter().copied().collect(),
+        contraction_factor: rho,
+        units_to_settle,
+        steps_per_unit: steps,
+        time_step_s: dt,
+        history: s.history,
+        record: s.record,
+    })
+}
+
+/// A maglev train's run over `units` units from rest: it approaches on rigid ground in static
+/// equilibrium, its first magnet's front reaches the first unit at t = 0, and every unit is
+/// at rest when reached. Unit j's vehicle peaks are over the front's travel along it; its
+/// deflection from the front's arrival until the last magnet has left it and travelled one
+/// more unit length.
+pub fn maglev_from_rest(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    units: usize,
+    analysis: &Analysis,
+) -> Result<FromRest> {
+    check_speed(system, speed_m_s)?;
+    let basis = system.guideway.modal_basis()?;
+    let cp = Coupled::new(
+        &basis,
+        train,
+        speed_m_s,
+        analysis.coupling,
+        Slots::Line(units),
+    );
+    let (dt, steps) = time_grid(&cp, train, analysis)?;
+    // After the front has left the last unit: the rest of the train, and one unit more.
+    let after = ((train.loaded_length_m() + cp.unit_m) / (cp.v * dt)).ceil() as usize;
+    let total = units * steps + after;
+    // The record holds every unit's q at every sample: (u·steps + after)·u·n numbers.
+    let (qa, qb) = ((steps * cp.n) as f64, (after * cp.n) as f64);
+    let most = ((-qb + (qb * qb + 4.0 * qa * MAX_LINE_RECORD as f64).sqrt()) / (2.0 * qa)).floor();
+    let most = (most as usize).clamp(1, 100_000);
+    if units == 0 || units > most {
+        return Err(invalid(
+            "units",
+            units,
+            &format!(
+                "a whole number from 1 to {most} for this train, guideway and time step (the \
+                 run records every unit's modes at every step)"
+            ),
+        ));
+    }
+    let mut rk = Rk4::new(&cp);
+    let mut x = vec![0.0; cp.dim()];
+    let run = record_run(&cp, &mut rk, &mut x, dt, total, steps);
+
+    // One cabin point is followed through the whole run: the worst over the front's travel.
+    let worst = VehicleSeries::new(&cp, train, &run, 0..units * steps + 1, dt).worst_cabin();
+    let window = steps + after;
+    let nd = cp.nd();
+    let mut out = FromRest {
+        per_unit: Vec::with_capacity(units),
+        entry_states: Vec::with_capacity(units + 1),
+        steps_per_unit: steps,
+        time_step_s: dt,
+        history: None,
+        record: CabinRecord::default(),
+    };
+    for j in 0..units {
+        let k0 = j * steps;
+        let last = j + 1 == units;
+        let a = Analysis {
+            keep_history: analysis.keep_history && last,
+            ..analysis.clone()
+        };
+        let q = slot_series(&cp, &run, j, k0..k0 + window + 1);
+        let t_s = (0..=window).map(|k| k as f64 * dt).collect();
+        let modal = ModalSeries::new(cp.basis, q, t_s);
+        let vs = VehicleSeries::new(&cp, train, &run, k0..k0 + steps + 1, dt);
+        let s = summarise(&cp, &vs, &modal, worst, dt, false, &a);
+        out.per_unit.push(s.peaks);
+        out.record.extend(&s.record);
+        out.entry_states
+            .push(run.vehicle[k0 * 2 * nd..(k0 + 1) * 2 * nd].to_vec());
+        if last {
+            out.history = s.history;
+        }
+    }
+    let k = units * steps;
+    out.entry_states
+        .push(run.vehicle[k * 2 * nd..(k + 1) * 2 * nd].to_vec());
+    Ok(out)
+}
+
+/// Slot j's q over the run's samples `range`, n a sample.
+fn slot_series(cp: &Coupled<'_>, run: &Run, j: usize, range: std::ops::Range<usize>) -> Vec<f64> {
+    let (n, ng) = (cp.n, cp.ng());
+    let mut q = Vec::with_capacity(range.len() * n);
+    for k in range {
+        q.extend_from_slice(&run.q[k * ng + j * n..][..n]);
+    }
+    q
+}
+/// Where entry component j sits in the full state: the vehicle first, then slots 1..m−1's q,
+/// then their q̇ (slot 0 enters at rest).
+fn embed_index(cp: &Coupled<'_>, j: usize) -> usize {
+    let (v, g) = (2 * cp.nd(), cp.n * (cp.slots - 1));
+    if j < v {
+        j
+    } else if j < v + g {
+        v + cp.n + (j - v)
+    } else {
+        v + cp.ng() + cp.n + (j - v - g)
+    }
+}
+
+/// The exit state as the next entry: the vehicle, and slots 0..m−2 become 1..m−1.
+fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
+    let (v, g) = (2 * cp.nd(), cp.n * (cp.slots - 1));
+    let mut e = Vec::with_capacity(cp.entry_dim());
+    e.extend_from_slice(&x[..v]);
+    e.extend_from_slice(&x[v..v + g]);
+    e.extend_from_slice(&x[v + cp.ng()..v + cp.ng() + g]);
+    e
+}
+
+/// Units from static equilibrium on rigid ground (entry state 0) until the entry state is
+/// within 1e-4 of z*, each component scaled: vehicle displacements by y_m, velocities by
+/// y_m ω_1; a mode's q by y_m/ψ_max (y_m √M_n) and q̇ by that times ω_1.
+fn units_to_settle(cp: &Coupled<'_>, system: &System, a: &DMatrix<f64>, z: &DVector<f64>) -> usize {
+    let ym = system.reference_deflection_m().unwrap_or(1e-3);
+    let w1 = system
+        .guideway
+        .first_omega_rad_s()
+        .unwrap_or(2.0 * std::f64::consts::PI);
+    let nd = cp.nd();
+    let mode_scale = |k: usize| ym / cp.basis.modes[k].amplitude;
+    let scales: Vec<f64> = (0..z.len())
+        .map(|j| {
+            let v = 2 * nd;
+            let g = cp.n * (cp.slots - 1);
+            if j < nd {
+                ym
+            } else if j < v {
+                ym * w1
+            } else if j < v + g {
+                mode_scale((j - v) % cp.n)
+            } else {
+                mode_scale((j - v - g) % cp.n) * w1
+            }
+        })
+        .collect();
+    let mut e = -z.clone();
+    let mut k = 0;
+    while e
+        .iter()
+        .zip(&scales)
+        .map(|(x, s)| (x / s).abs())
+        .fold(0.0, f64::max)
+        > 1e-4
+        && k < 20_000
+    {
+        e = a * e;
+        k += 1;
+    }
+    k
+}
+
+/// One unit's modal coordinates from the train's arrival: slot j's over the period is the
+/// unit's j periods later; then the unit vibrates freely from the period's end state `x_end`
+/// until the last magnet has left and travelled one more unit length.
+fn unit_history<'b>(
+    cp: &Coupled<'b>,
+    train: &MaglevTrain,
+    run: &Run,
+    x_end: &[f64],
+    dt: f64,
+    steps: usize,
+) -> ModalSeries<'b> {
+    let (n, v0) = (cp.n, 2 * cp.nd());
+    let mut q = Vec::with_capacity((cp.slots * steps + 1) * n);
+    for j in 0..cp.slots {
+        let last = if j + 1 == cp.slots { steps } else { steps - 1 };
+        q.extend(slot_series(cp, run, j, 0..last + 1));
+    }
+    let j = cp.slots - 1;
+    let mut state: Vec<f64> = x_end[v0 + j * n..][..n].to_vec();
+    state.extend_from_slice(&x_end[v0 + cp.ng() + j * n..][..n]);
+    let t_end = (2.0 * cp.unit_m + train.loaded_length_m()) / cp.v;
+    let done = cp.slots * steps;
+    let tail = ((t_end / dt).ceil() as usize).saturating_sub(done);
+    let props: Vec<[f64; 4]> = cp
+        .basis
+        .modes
+        .iter()
+        .map(|m| free_propagator(m.omega_rad_s, m.damping_ratio, dt))
+        .collect();
+    for _ in 0..tail {
+        for (k, pr) in props.iter().enumerate() {
+            let (x, xd) = (state[k], state[n + k]);
+            state[k] = pr[0] * x + pr[1] * xd;
+            state[n + k] = pr[2] * x + pr[3] * xd;
+        }
+        q.extend_from_slice(&state[..n]);
+    }
+    let t_s: Vec<f64> = (0..q.len() / n.max(1)).map(|k| k as f64 * dt).collect();
+    ModalSeries::new(cp.basis, q, t_s)
+}
