@@ -70,23 +70,17 @@ pub fn speed_charts(
         Chart::new(
             "Dynamic load factor",
             axis.label,
-            "max contact force / weight",
+            dlf_axis(&study.system.vehicle),
         ),
         results,
         &axis,
         "DLF",
         |r| Quantity::DynamicLoadFactor.value(&r.view(&study.system)),
     );
-    let caption = if matches!(study.system.vehicle, crate::Vehicle::MaglevTrain(_)) {
-        "Peak force of any levitation frame on the guideway over the largest static frame load, \
-         against speed."
-    } else {
-        "Peak force on the guideway over the vehicle's weight, against speed."
-    };
     report.add(
         &format!("{prefix}dynamic_load_factor_vs_speed.svg"),
         &c,
-        caption,
+        dlf_caption(&study.system.vehicle),
     )?;
     Ok(())
 }
@@ -301,6 +295,36 @@ pub fn history_charts(
     Ok(())
 }
 
+/// The dynamic load factor's axis: a maglev train's is per frame.
+pub(super) fn dlf_axis(vehicle: &crate::Vehicle) -> &'static str {
+    if matches!(vehicle, crate::Vehicle::MaglevTrain(_)) {
+        "max frame force / static frame load"
+    } else {
+        "max contact force / weight"
+    }
+}
+
+/// What the dynamic load factor divides by, as a caption: a maglev train's is per frame.
+pub(super) fn dlf_caption(vehicle: &crate::Vehicle) -> &'static str {
+    if matches!(vehicle, crate::Vehicle::MaglevTrain(_)) {
+        "Peak force of any levitation frame on the guideway over the largest static frame load, \
+         against speed."
+    } else {
+        "Peak force on the guideway over the vehicle's weight, against speed."
+    }
+}
+
+/// The time a deflection history covers, for its caption.
+pub(super) fn deflection_window(vehicle: &crate::Vehicle) -> &'static str {
+    if vehicle.is_train() {
+        "while the train passes the unit and for one more unit length of travel after its last \
+         load has left"
+    } else {
+        "while the load crosses the unit and while the unit vibrates freely after it has left \
+         (two unit lengths of travel)"
+    }
+}
+
 /// The x axis of the history charts.
 const HISTORY_X_LABEL: &str = "load position ξ_v = vt/L";
 
@@ -314,15 +338,13 @@ fn deflection_histories(
     prefix: &str,
 ) -> Result<(), ReportError> {
     let c = deflection_history_chart(hist, title("Midspan deflection"), HISTORY_X_LABEL, xi);
-    let what = if study.system.vehicle.is_train() {
-        "while the train passes the unit and for one more unit length of travel after its last load has left"
-    } else {
-        "while the load crosses the unit and while the unit vibrates freely after it has left (two unit lengths of travel)"
-    };
     report.add(
         &format!("{prefix}history_deflection.svg"),
         &c,
-        &format!("Deflection at the midspans {what}."),
+        &format!(
+            "Deflection at the midspans {}.",
+            deflection_window(&study.system.vehicle)
+        ),
     )?;
     super::guideway::envelope_chart(report, study, hist, title("Deflection envelope"), prefix)
 }

@@ -266,22 +266,26 @@ fn speed_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
             "Largest midspan deflection against speed, baseline and optimum.",
         )?;
     }
-    let w = i.study.system.vehicle.weight_n();
-    let c = overlay(
-        Chart::new(
-            "Dynamic load factor",
-            axis.label,
-            "max contact force / weight",
-        ),
-        i,
-        &axis,
-        &|r| r.peaks.as_ref().map(|p| p.contact_force_max_n / w),
-    );
-    speed.add(
-        "dynamic_load_factor_vs_speed.svg",
-        &c,
-        "Peak force on the guideway over the weight, against speed.",
-    )?;
+    // The weight for a single vehicle, the largest static frame load for a maglev train (a
+    // train of forces has none).
+    let vehicle = &i.study.system.vehicle;
+    if let Some(w) = vehicle.contact_static_load_n() {
+        let c = overlay(
+            Chart::new(
+                "Dynamic load factor",
+                axis.label,
+                super::analysis::dlf_axis(vehicle),
+            ),
+            i,
+            &axis,
+            &|r| r.peaks.as_ref().map(|p| p.contact_force_max_n / w),
+        );
+        speed.add(
+            "dynamic_load_factor_vs_speed.svg",
+            &c,
+            super::analysis::dlf_caption(vehicle),
+        )?;
+    }
     if let Some(limit) = limit_of(i, Quantity::PrimaryStrokeMax) {
         let c = overlay(
             Chart::new("Gap variation", axis.label, "max |y_p + u| (mm)"),
@@ -541,7 +545,10 @@ fn history_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
             &|h| (&h.midspan_deflection_m, h.t_s.len()),
             1e3,
             &[],
-            "Deflection at x = L/2 over two unit lengths of load travel.",
+            &format!(
+                "Deflection at x = L/2 {}.",
+                super::analysis::deflection_window(&i.study.system.vehicle)
+            ),
         )?;
     }
     history_overlay(
