@@ -178,11 +178,12 @@ pub fn run_parsed(
     let mut s = summary(&study, &results);
     let (design, report) = match (spec, outcome) {
         (Some(spec), Some(outcome)) => {
+            let optimum_system = spec
+                .problem
+                .system(&outcome.optimum_values)
+                .map_err(|e| fail(e.to_string()))?;
             let optimum_study = Study {
-                system: spec
-                    .problem
-                    .system(&outcome.optimum_values)
-                    .map_err(|e| fail(e.to_string()))?,
+                system: optimum_system.clone(),
                 name: format!("{} (optimum)", study.name),
                 ..study.clone()
             };
@@ -202,6 +203,7 @@ pub fn run_parsed(
                 study: &study,
                 baseline: &results,
                 baseline_histories: &histories,
+                optimum_system: &optimum_system,
                 optimum: &d.optimum,
                 optimum_histories: &d.optimum_histories,
                 summary: &s,

@@ -531,3 +531,50 @@ fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
         assert!(gap < 1e-4 * b.deflection_max_m, "gap: {gap} m");
     }
 }
+
+#[test]
+fn from_rest_refuses_a_line_whose_record_would_not_fit_and_says_how_many_units_would() {
+    // The run from rest keeps every unit's modes at every sample: (u·s + a)·u·n numbers for u
+    // units of s steps, a steps after the last and n modes, at most 4e7 (docs/model.md §12).
+    // The refusal must name `units`, and the count it offers must be the largest whose record
+    // fits, computed here from the time grid alone.
+    let train = tr06_train(2, 7.0);
+    let loaded_m = train.loaded_length_m();
+    let beam = concrete(4, 0.02);
+    let s = System::new(Guideway::from(beam), Vehicle::MaglevTrain(train));
+    let (v, a) = (kmh_to_m_s(400.0), Analysis::default());
+    let steps = maglev_design::time_steps(&s, v, &a).unwrap();
+    let unit_m = 24.858;
+    let dt = unit_m / v / steps as f64;
+    let after = ((loaded_m + unit_m) / (v * dt)).ceil() as usize;
+    let record = |u: usize| (u * steps + after) * u * 4;
+    for units in [0, 10_000] {
+        let e = from_rest(&s, v, units, &a).expect_err("refused");
+        let text = e.to_string();
+        assert!(text.contains("`units`"), "{text}");
+        let most: usize = text
+            .split("from 1 to ")
+            .nth(1)
+            .and_then(|t| t.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("no count in: {text}"));
+        assert!(record(most) <= 40_000_000, "{most} units: {}", record(most));
+        assert!(record(most + 1) > 40_000_000, "{} units fit too", most + 1);
+    }
+}
+
+#[test]
+fn from_rest_steps_as_the_steady_state_does() {
+    // The step rule's coupling bound must see the whole train on the units. A line's first
+    // unit carries only the train's front, so a bound taken there was smaller: at 150 km/h on
+    // the 24.858 m span, 488 steps a unit from rest against the steady state's 532. Both now
+    // take the steady state's, so the two regimes' peaks differ only by what the approach
+    // does, not by their grids.
+    let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
+    let s = System::new(Guideway::from(concrete(4, 0.02)), train);
+    let (v, a) = (kmh_to_m_s(150.0), Analysis::default());
+    let steady = steady_state(&s, v, &a).unwrap();
+    let rest = from_rest(&s, v, 2, &a).unwrap();
+    assert_eq!(rest.steps_per_unit, steady.steps_per_unit);
+    assert_eq!(rest.time_step_s, steady.time_step_s);
+}

@@ -29,6 +29,8 @@ pub struct DesignReportInput<'a> {
     pub baseline: &'a [CaseResult],
     /// The baseline's cases at the report speed, with histories.
     pub baseline_histories: &'a [CaseResult],
+    /// The optimum's system (the baseline's with the optimum's design values).
+    pub optimum_system: &'a crate::System,
     /// The optimum's cases.
     pub optimum: &'a [CaseResult],
     /// The optimum's cases at the report speed, with histories.
@@ -59,15 +61,27 @@ fn sets<'a>(i: &DesignReportInput<'a>) -> [(&'static str, &'a [CaseResult], RGBC
 }
 
 fn overlay(
-    mut chart: Chart,
+    chart: Chart,
     i: &DesignReportInput<'_>,
     axis: &SpeedAxis,
     value: &dyn Fn(&CaseResult) -> Option<f64>,
 ) -> Chart {
-    for (name, results, color) in sets(i) {
+    overlay_on(chart, i, axis, &|r, _| value(r))
+}
+
+/// `overlay` of a value that also depends on each design's own system (baseline or optimum).
+fn overlay_on(
+    mut chart: Chart,
+    i: &DesignReportInput<'_>,
+    axis: &SpeedAxis,
+    value: &dyn Fn(&CaseResult, &crate::System) -> Option<f64>,
+) -> Chart {
+    let systems = [&i.study.system, i.optimum_system];
+    for ((name, results, color), system) in sets(i).into_iter().zip(systems) {
         // Each design in its own colour; uncoupled dashed.
         let style = |c: Option<Coupling>| (color, c == Some(Coupling::Uncoupled));
-        chart = styled_peak_curves(chart, results, axis, name, value, &style);
+        let value = |r: &CaseResult| value(r, system);
+        chart = styled_peak_curves(chart, results, axis, name, &value, &style);
     }
     chart
 }
@@ -266,11 +280,12 @@ fn speed_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
             "Largest midspan deflection against speed, baseline and optimum.",
         )?;
     }
-    // The weight for a single vehicle, the largest static frame load for a maglev train (a
+    // Each design's peak contact force over its own static load (a mass variable moves it):
+    // the weight for a single vehicle, the largest static frame load for a maglev train (a
     // train of forces has none).
     let vehicle = &i.study.system.vehicle;
-    if let Some(w) = vehicle.contact_static_load_n() {
-        let c = overlay(
+    if Quantity::DynamicLoadFactor.available(&i.study.system) {
+        let c = overlay_on(
             Chart::new(
                 "Dynamic load factor",
                 axis.label,
@@ -278,7 +293,7 @@ fn speed_section(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
             ),
             i,
             &axis,
-            &|r| r.peaks.as_ref().map(|p| p.contact_force_max_n / w),
+            &|r, system| Quantity::DynamicLoadFactor.value(&r.view(system)),
         );
         speed.add(
             "dynamic_load_factor_vs_speed.svg",

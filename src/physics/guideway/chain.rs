@@ -192,9 +192,11 @@ impl SpanChain {
             .zip(&self.bending_stiffness_n_m2)
             .map(|(m, ei)| m / ei)
             .fold(0.0, f64::max);
+        // Every mode's elements start at the same ξ0: one shared grid, located once for all.
+        let starts: Arc<[f64]> = model.elements.iter().map(|e| e.x0_m / l_ref).collect();
         let modes = (0..self.modes)
             .map(|j| {
-                let shape = HermiteShape::new(&model, vectors.col(j), l_ref);
+                let shape = HermiteShape::new(&model, vectors.col(j), l_ref, starts.clone());
                 let lambda = (lambdas[j] * slender).sqrt().sqrt() * l_ref;
                 Mode {
                     shape: ModeShape::Hermite(Arc::new(HermiteShape { lambda, ..shape })),
@@ -244,6 +246,8 @@ pub struct HermiteShape {
     elements: Vec<[f64; 6]>,
     /// ∫₀^ξ0 φ dξ at each element's start.
     cumulative: Vec<f64>,
+    /// Each element's ξ0, shared by every mode of one model (`HermiteShape::shares_grid`).
+    starts: Arc<[f64]>,
     /// The equivalent λ: the mode's fastest wavenumber along the chain times L_ref.
     pub lambda: f64,
 }
@@ -251,7 +255,7 @@ pub struct HermiteShape {
 impl HermiteShape {
     /// The shape of eigenvector `v` of `model`, signed so that it rises from the unit's start
     /// (the first non-zero of its first values is positive), as the analytic modes do.
-    fn new(model: &FeModel, v: faer::ColRef<'_, f64>, l_ref: f64) -> Self {
+    fn new(model: &FeModel, v: faer::ColRef<'_, f64>, l_ref: f64, starts: Arc<[f64]>) -> Self {
         let value = |d: Option<usize>| d.map_or(0.0, |i| v[i]);
         let mut elements: Vec<[f64; 6]> = model
             .elements
@@ -288,42 +292,85 @@ impl HermiteShape {
         HermiteShape {
             elements,
             cumulative,
+            starts,
             lambda: 0.0,
         }
     }
 
     /// ∫₀^ξ φ dξ', exactly (the cubic integrated on each element).
     pub fn integral(&self, xi: f64) -> f64 {
-        let i = self
-            .elements
-            .partition_point(|e| e[0] <= xi)
-            .saturating_sub(1);
-        let e = &self.elements[i];
-        self.cumulative[i] + element_integral(e, ((xi - e[0]) / e[1]).clamp(0.0, 1.0))
+        self.integral_at(&self.site(xi))
     }
 
     /// φ(ξ), dφ/dξ and d²φ/dξ² (the element to the right at a node; the last at the end).
     pub fn eval(&self, xi: f64) -> (f64, f64, f64) {
-        let i = self.elements.partition_point(|e| e[0] <= xi);
-        let e = &self.elements[i.saturating_sub(1)];
-        let t = ((xi - e[0]) / e[1]).clamp(0.0, 1.0);
-        let n = fe::hermite(t, e[1]);
+        self.eval_at(&self.site(xi))
+    }
+
+    /// Whether `other`'s elements are this shape's (the modes of one model): a `HermiteSite`
+    /// located on one then serves both.
+    pub(crate) fn shares_grid(&self, other: &HermiteShape) -> bool {
+        Arc::ptr_eq(&self.starts, &other.starts)
+    }
+
+    /// ξ's element (the one to the right at a node; the last at the end), its fraction t, and
+    /// the Hermite basis there with its integral: what every mode on this grid evaluates with.
+    pub(crate) fn site(&self, xi: f64) -> HermiteSite {
+        let i = self
+            .starts
+            .partition_point(|&x0| x0 <= xi)
+            .saturating_sub(1);
+        let e = &self.elements[i];
+        let (h, t) = (e[1], ((xi - e[0]) / e[1]).clamp(0.0, 1.0));
+        HermiteSite {
+            element: i,
+            basis: fe::hermite(t, h),
+            integral: integrated_basis(t, h),
+        }
+    }
+
+    /// φ, dφ/dξ and d²φ/dξ² at a site of this shape's grid.
+    pub(crate) fn eval_at(&self, s: &HermiteSite) -> (f64, f64, f64) {
+        let e = &self.elements[s.element];
         let dof = [e[2], e[3], e[4], e[5]];
         let at = |row: &[f64; 4]| row.iter().zip(&dof).map(|(a, b)| a * b).sum::<f64>();
-        (at(&n[0]), at(&n[1]), at(&n[2]))
+        (at(&s.basis[0]), at(&s.basis[1]), at(&s.basis[2]))
     }
+
+    /// ∫₀^ξ φ dξ' at a site of this shape's grid: the whole elements before it, then the
+    /// cubic integrated over the fraction t of its own.
+    pub(crate) fn integral_at(&self, s: &HermiteSite) -> f64 {
+        self.cumulative[s.element] + integrated(&self.elements[s.element], &s.integral)
+    }
+}
+
+/// Where a ξ falls on a Hermite grid, with the basis and its integral there
+/// (`HermiteShape::site`).
+pub(crate) struct HermiteSite {
+    element: usize,
+    basis: [[f64; 4]; 3],
+    integral: [f64; 4],
 }
 
 /// ∫ of the element's cubic from its start to the fraction t of it, in ξ:
 /// Δξ ∫₀^t N(τ) dτ · [φ0, φ'0, φ1, φ'1], the Hermite basis integrated.
 fn element_integral(e: &[f64; 6], t: f64) -> f64 {
-    let h = e[1];
+    integrated(e, &integrated_basis(t, e[1]))
+}
+
+/// Δξ n · [φ0, φ'0, φ1, φ'1]: an element's cubic integrated, from its integrated basis n.
+fn integrated(e: &[f64; 6], n: &[f64; 4]) -> f64 {
+    e[1] * (n[0] * e[2] + n[1] * e[3] + n[2] * e[4] + n[3] * e[5])
+}
+
+/// ∫₀^t N(τ) dτ, the Hermite basis of an element of length h (in ξ) integrated to the
+/// fraction t of it; times h, the integral in ξ.
+fn integrated_basis(t: f64, h: f64) -> [f64; 4] {
     let (t2, t3, t4) = (t * t, t * t * t, t * t * t * t);
-    let n = [
+    [
         t - t3 + 0.5 * t4,
         h * (0.5 * t2 - 2.0 * t3 / 3.0 + 0.25 * t4),
         t3 - 0.5 * t4,
         h * (0.25 * t4 - t3 / 3.0),
-    ];
-    h * (n[0] * e[2] + n[1] * e[3] + n[2] * e[4] + n[3] * e[5])
+    ]
 }

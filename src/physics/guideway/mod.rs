@@ -19,6 +19,7 @@ mod fe_modes;
 mod statics;
 mod table;
 
+use chain::HermiteSite;
 pub use chain::{
     ELEMENTS_PER_HALF_WAVE, HermiteShape, MAX_CHAIN_SPANS, MAX_ELEMENTS_PER_SPAN,
     MIN_ELEMENTS_PER_SPAN, SpanChain,
@@ -677,24 +678,52 @@ impl ModalBasis {
     /// ψ_n(x) for every mode, into `out`.
     pub fn shapes_at(&self, x_m: f64, out: &mut [f64]) {
         let xi = x_m / self.span_m;
+        let site = self.hermite_site(xi);
         for (o, m) in out.iter_mut().zip(&self.modes) {
-            *o = m.amplitude * m.shape.eval(xi).0;
+            *o = m.amplitude * Self::eval(m, xi, site.as_ref()).0;
         }
     }
 
     /// ∫₀^x ψ_n dx' for every mode, into `out`, m·kg^-1/2.
     pub fn integrals_at(&self, x_m: f64, out: &mut [f64]) {
         let xi = x_m / self.span_m;
+        let site = self.hermite_site(xi);
         for (o, m) in out.iter_mut().zip(&self.modes) {
-            *o = m.amplitude * self.span_m * m.shape.integral(xi);
+            let integral = match (&m.shape, &site) {
+                (ModeShape::Hermite(h), Some(s)) => h.integral_at(s),
+                (shape, _) => shape.integral(xi),
+            };
+            *o = m.amplitude * self.span_m * integral;
         }
     }
 
     /// dψ_n/dx at x for every mode, into `out`, kg^-1/2 per m.
     pub fn slopes_at(&self, x_m: f64, out: &mut [f64]) {
         let xi = x_m / self.span_m;
+        let site = self.hermite_site(xi);
         for (o, m) in out.iter_mut().zip(&self.modes) {
-            *o = m.amplitude * m.shape.eval(xi).1 / self.span_m;
+            *o = m.amplitude * Self::eval(m, xi, site.as_ref()).1 / self.span_m;
+        }
+    }
+
+    /// Where ξ falls on the finite-element grid, when every mode is a Hermite shape on one
+    /// grid (a chain's): located once for all the modes, not once a mode. The values are the
+    /// same as each shape's own `eval` and `integral`, which locate it the same way.
+    fn hermite_site(&self, xi: f64) -> Option<HermiteSite> {
+        let ModeShape::Hermite(first) = &self.modes.first()?.shape else {
+            return None;
+        };
+        self.modes
+            .iter()
+            .all(|m| matches!(&m.shape, ModeShape::Hermite(h) if h.shares_grid(first)))
+            .then(|| first.site(xi))
+    }
+
+    /// φ, φ' and φ'' of mode `m` at ξ, at `site` when there is one.
+    fn eval(m: &Mode, xi: f64, site: Option<&HermiteSite>) -> (f64, f64, f64) {
+        match (&m.shape, site) {
+            (ModeShape::Hermite(h), Some(s)) => h.eval_at(s),
+            (shape, _) => shape.eval(xi),
         }
     }
 

@@ -95,8 +95,17 @@ struct Prepared {
     ss: VehicleStateSpace,
 }
 
-fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepared> {
+/// The checks every regime starts with: a valid system at a finite speed above zero.
+fn check_speed(system: &System, speed_m_s: f64) -> Result<()> {
     system.validate()?;
+    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
+        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
+    }
+    Ok(())
+}
+
+fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepared> {
+    check_speed(system, speed_m_s)?;
     // The crossing carries one contact point; a train's steady state is `train_passage` or
     // `maglev_steady`, a maglev train's run from rest `maglev_from_rest`.
     if system.vehicle.is_train() {
@@ -106,9 +115,6 @@ fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepa
             "\"steady\" for a train: a train of forces' passage over one unit is the whole \
              answer; a maglev train's line runs are not built yet (docs/model.md §12)",
         ));
-    }
-    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
-        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
     }
     if analysis.stations_per_span < 2 {
         return Err(invalid(

@@ -16,7 +16,7 @@
 use super::Analysis;
 use super::peaks::{ModalSeries, deflection_peaks, free_propagator};
 use super::steady::SteadyState;
-use crate::error::{Error, Result, invalid};
+use crate::error::{Error, Result};
 use crate::physics::System;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
 use crate::physics::response::{CabinRecord, History};
@@ -34,10 +34,7 @@ pub fn train_passage(
     speed_m_s: f64,
     analysis: &Analysis,
 ) -> Result<SteadyState> {
-    system.validate()?;
-    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
-        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
-    }
+    super::check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
     let (n, v) = (basis.len(), speed_m_s);
     let unit = basis.unit_length_m();

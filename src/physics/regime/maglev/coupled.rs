@@ -50,6 +50,7 @@ pub(super) struct Coupled<'a> {
 
 /// ψ̄ and dψ̄/dx of every frame over every slot's modes at one instant: [frame][slot·n + k],
 /// set only on the slots each frame's magnet is on.
+#[derive(Clone)]
 pub(super) struct Shapes {
     mean: Vec<f64>,
     rate: Vec<f64>,
@@ -64,6 +65,30 @@ pub(super) struct FrameOutputs {
     pub(super) u: Vec<f64>,
     pub(super) ud: Vec<f64>,
     pub(super) force: Vec<f64>,
+}
+
+/// One frame's values in every column, `Coupled::rhs`'s scratch.
+#[derive(Default)]
+pub(super) struct Work {
+    u: Vec<f64>,
+    ud: Vec<f64>,
+    input: Vec<f64>,
+    dynamic: Vec<f64>,
+    force: Vec<f64>,
+}
+
+impl Work {
+    fn resize(&mut self, m: usize) {
+        for v in [
+            &mut self.u,
+            &mut self.ud,
+            &mut self.input,
+            &mut self.dynamic,
+            &mut self.force,
+        ] {
+            v.resize(m, 0.0);
+        }
+    }
 }
 
 impl<'a> Coupled<'a> {
@@ -186,18 +211,24 @@ impl<'a> Coupled<'a> {
     }
 
     /// N(x), the part of ẋ = L x + N(x) that the modes' exact propagation L leaves, with the
-    /// shapes of the instant, for a column whose static loads are scaled by `forcing` (1: the
-    /// particular column; 0: a homogeneous one): the cars' own motion and what the magnets
-    /// put on the cars and the modes. Its vehicle half is the whole of ẏ and ÿ.
+    /// shapes of the instant, for `forcing.len()` columns at once, stored component-major
+    /// (component i of column c at `i·m + c`): the cars' own motion and what the magnets put
+    /// on the cars and the modes. A column's static loads are scaled by its forcing (1: the
+    /// particular column; 0: a homogeneous one). Its vehicle half is the whole of ẏ and ÿ.
+    /// `rec` records column 0's frame outputs. Each column's arithmetic is the one-column
+    /// sum in the same order, so the columns run side by side on the vector units without
+    /// changing a bit of any of them.
     pub(super) fn rhs(
         &self,
         sh: &Shapes,
         x: &[f64],
-        forcing: f64,
+        forcing: &[f64],
         dx: &mut [f64],
+        work: &mut Work,
         rec: Option<&mut FrameOutputs>,
     ) {
-        let (nd, ng, n) = (self.nd(), self.ng(), self.n);
+        let m = forcing.len();
+        let (nd, ng) = (self.nd() * m, self.ng() * m);
         let (y, rest) = x.split_at(nd);
         let (yd, rest) = rest.split_at(nd);
         let (q, qd) = rest.split_at(ng);
@@ -208,53 +239,88 @@ impl<'a> Coupled<'a> {
         // q̇ and the modes' own −2ζω q̇ − ω² q are L's.
         dq.fill(0.0);
         dqd.fill(0.0);
-        // The car's own terms, car by car.
-        let d = self.car.dofs;
-        for c in 0..self.cars {
-            let (ys, yds) = (&y[c * d..(c + 1) * d], &yd[c * d..(c + 1) * d]);
-            for a in 0..d {
-                let (kr, cr) = (
-                    &self.car.minv_k[a * d..(a + 1) * d],
-                    &self.car.minv_c[a * d..(a + 1) * d],
-                );
-                let mut acc = 0.0;
-                for b in 0..d {
-                    acc -= kr[b] * ys[b] + cr[b] * yds[b];
-                }
-                dyd[c * d + a] = acc;
-            }
-        }
-        // The magnets: what each frame meets of the guideway, and what it puts on it.
+        self.car_terms(y, yd, dyd, m);
+        work.resize(m);
         let mut rec = rec;
         for f in 0..self.frames() {
+            self.magnet(sh, f, (y, yd, q, qd), forcing, work);
+            let (dof, w) = (self.frame_dof(f), &*work);
+            for (a, input) in dyd[dof * m..][..m].iter_mut().zip(&w.input) {
+                *a += input / self.frame_mass_kg;
+            }
             // Only the slots the magnet is on: elsewhere its ψ̄ is zero.
             let (j0, j1) = sh.on[f];
-            let on = j0 * n..j1 * n;
-            let (pm, pr) = (
-                &sh.mean[f * ng..(f + 1) * ng][on.clone()],
-                &sh.rate[f * ng..(f + 1) * ng][on.clone()],
-            );
-            let (q, qd) = (&q[on.clone()], &qd[on.clone()]);
-            let (mut u, mut ud) = (0.0, 0.0);
-            for i in 0..pm.len() {
-                u += pm[i] * q[i];
-                ud += pm[i] * qd[i] + self.v * pr[i] * q[i];
-            }
-            let dof = self.frame_dof(f);
-            let input = -self.kp * u - self.cp * ud;
-            dyd[dof] += input / self.frame_mass_kg;
-            let dynamic = input - self.kp * y[dof] - self.cp * yd[dof];
-            let force = forcing * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
-            if force != 0.0 {
-                for (d, p) in dqd[on].iter_mut().zip(pm) {
+            let pm = &sh.mean[f * self.ng() + j0 * self.n..f * self.ng() + j1 * self.n];
+            for (k, &p) in (j0 * self.n..j1 * self.n).zip(pm) {
+                for (d, force) in dqd[k * m..][..m].iter_mut().zip(&w.force) {
                     *d += force * p;
                 }
             }
             if let Some(r) = rec.as_deref_mut() {
-                r.u[f] = u;
-                r.ud[f] = ud;
-                r.force[f] = forcing * self.weights_n[f] + dynamic;
+                r.u[f] = w.u[0];
+                r.ud[f] = w.ud[0];
+                r.force[f] = forcing[0] * self.weights_n[f] + w.dynamic[0];
             }
+        }
+    }
+
+    /// ÿ's own part, −M⁻¹(K y + C ẏ), car by car, into `dyd` (m columns component-major).
+    fn car_terms(&self, y: &[f64], yd: &[f64], dyd: &mut [f64], m: usize) {
+        let d = self.car.dofs;
+        for c in 0..self.cars {
+            for a in 0..d {
+                let row = &mut dyd[(c * d + a) * m..][..m];
+                row.fill(0.0);
+                for b in 0..d {
+                    let (k, damp) = (self.car.minv_k[a * d + b], self.car.minv_c[a * d + b]);
+                    if k == 0.0 && damp == 0.0 {
+                        continue;
+                    }
+                    let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
+                    for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
+                        *r -= k * yv + damp * ydv;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Frame f's magnet in every column: what it meets of the guideway, ū = Σ ψ̄ q and
+    /// ū̇ = Σ ψ̄ q̇ + v Σ ψ̄' q over the slots it is on, the suspension's input −k_p ū − c_p ū̇
+    /// to the frame, and the force it puts on the guideway (the static load scaled by the
+    /// column's forcing, with the suspension's dynamic force when coupled), into `w`.
+    fn magnet(
+        &self,
+        sh: &Shapes,
+        f: usize,
+        (y, yd, q, qd): (&[f64], &[f64], &[f64], &[f64]),
+        forcing: &[f64],
+        w: &mut Work,
+    ) {
+        let (n, ng, m) = (self.n, self.ng(), forcing.len());
+        let (j0, j1) = sh.on[f];
+        let (pm, pr) = (
+            &sh.mean[f * ng + j0 * n..f * ng + j1 * n],
+            &sh.rate[f * ng + j0 * n..f * ng + j1 * n],
+        );
+        w.u.fill(0.0);
+        w.ud.fill(0.0);
+        for ((k, &p), &r) in (j0 * n..j1 * n).zip(pm).zip(pr) {
+            let vr = self.v * r;
+            let (qk, qdk) = (&q[k * m..][..m], &qd[k * m..][..m]);
+            for (((u, ud), a), b) in w.u.iter_mut().zip(w.ud.iter_mut()).zip(qk).zip(qdk) {
+                *u += p * a;
+                *ud += p * b + vr * a;
+            }
+        }
+        let dof = self.frame_dof(f);
+        let (ys, yds) = (&y[dof * m..][..m], &yd[dof * m..][..m]);
+        for c in 0..m {
+            let input = -self.kp * w.u[c] - self.cp * w.ud[c];
+            let dynamic = input - self.kp * ys[c] - self.cp * yds[c];
+            w.input[c] = input;
+            w.dynamic[c] = dynamic;
+            w.force[c] = forcing[c] * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
         }
     }
 
@@ -280,7 +346,11 @@ impl<'a> Coupled<'a> {
 
     /// The largest trace Σ_f |ψ̄_f|² of the coupling over the first magnet's travel along one
     /// unit, sampled at `COUPLING_SAMPLES` positions (the traces vary on the scale of the
-    /// highest mode's half wave, several samples apart).
+    /// highest mode's half wave, several samples apart). On the shipped trains it is 4 to 7
+    /// times G's largest eigenvalue; that eigenvalue in its place lengthens the step by 45 %
+    /// on the 3-span chain, but then the peaks move by up to 6.6e-4 (the contact force's
+    /// smallest), past the 1e-4 that the step four times finer confirms with the trace
+    /// (docs/performance.md §10).
     fn coupling_trace(&self) -> f64 {
         let mut sh = self.shapes();
         let ng = self.ng();
@@ -309,7 +379,7 @@ const COUPLING_SAMPLES: usize = 64;
 /// x(t + h) = E(h) x + h/6 [E(h) k1 + 2 E(h/2) (k2 + k3) + k4], each k_i = N at the stage
 /// state the modes have been carried to (J. D. Lawson, SIAM J. Numer. Anal. 4, 1967, 372-380:
 /// RK4's order, with the modes' frequencies no longer bounding the step).
-pub(super) struct Rk4 {
+pub(super) struct Lawson4 {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
     carried: Vec<f64>,
@@ -317,34 +387,87 @@ pub(super) struct Rk4 {
     half: Vec<[f64; 4]>,
     half_step_s: f64,
     pub(super) sh: [Shapes; 3],
+    pub(super) work: Work,
+    tape: Tape,
 }
 
-impl Rk4 {
+/// The shapes each step takes at its middle and end, kept from one pass over a grid for the
+/// next pass over the same grid (the steady state's columns, then its recorded period): the
+/// same numbers, computed once.
+enum Tape {
+    Off,
+    Keep(Vec<[Shapes; 2]>),
+    Replay(Vec<[Shapes; 2]>, usize),
+}
+
+impl Lawson4 {
     pub(super) fn new(cp: &Coupled<'_>) -> Self {
-        let d = cp.dim();
-        Rk4 {
-            k: std::array::from_fn(|_| vec![0.0; d]),
-            tmp: vec![0.0; d],
-            carried: vec![0.0; d],
+        Lawson4 {
+            k: Default::default(),
+            tmp: Vec::new(),
+            carried: Vec::new(),
             half: Vec::new(),
             half_step_s: f64::NAN,
             sh: [cp.shapes(), cp.shapes(), cp.shapes()],
+            work: Work::default(),
+            tape: Tape::Off,
         }
     }
 
-    /// x ← E(h/2) x: every slot's modes carried freely over half a step.
-    fn carry(cp: &Coupled<'_>, half: &[[f64; 4]], x: &mut [f64]) {
-        let (v0, ng, n) = (2 * cp.nd(), cp.ng(), cp.n);
+    /// Keeps the shapes of the steps that follow, for `replay`.
+    pub(super) fn keep_shapes(&mut self) {
+        self.tape = Tape::Keep(Vec::new());
+    }
+
+    /// The steps that follow take the kept shapes, from the first kept step on: they must
+    /// be the same steps (t and h) as those kept.
+    pub(super) fn replay(&mut self) {
+        self.tape = match std::mem::replace(&mut self.tape, Tape::Off) {
+            Tape::Keep(t) | Tape::Replay(t, _) => Tape::Replay(t, 0),
+            Tape::Off => Tape::Off,
+        };
+    }
+
+    /// The shapes at the step's middle and end (the end's left limit) into `sh[1]`, `sh[2]`.
+    fn stage_shapes(&mut self, cp: &Coupled<'_>, t: f64, h: f64) {
+        let [_, mid, end] = &mut self.sh;
+        match &mut self.tape {
+            Tape::Replay(tape, next) if *next < tape.len() => {
+                mid.clone_from(&tape[*next][0]);
+                end.clone_from(&tape[*next][1]);
+                *next += 1;
+            }
+            tape => {
+                cp.shapes_at(cp.v * (t + 0.5 * h), mid);
+                cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
+                if let Tape::Keep(kept) = tape {
+                    kept.push([mid.clone(), end.clone()]);
+                }
+            }
+        }
+    }
+
+    /// x ← E(h/2) x for m columns component-major: every slot's modes carried freely over
+    /// half a step.
+    fn carry(cp: &Coupled<'_>, half: &[[f64; 4]], x: &mut [f64], m: usize) {
+        let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
         let (q, qd) = x[v0..].split_at_mut(ng);
-        for (i, (a, b)) in q.iter_mut().zip(qd.iter_mut()).enumerate() {
+        for (i, (a, b)) in q
+            .chunks_exact_mut(m)
+            .zip(qd.chunks_exact_mut(m))
+            .enumerate()
+        {
             let p = &half[i % n];
-            (*a, *b) = (p[0] * *a + p[1] * *b, p[2] * *a + p[3] * *b);
+            for (a, b) in a.iter_mut().zip(b) {
+                (*a, *b) = (p[0] * *a + p[1] * *b, p[2] * *a + p[3] * *b);
+            }
         }
     }
 
-    /// Steps every column of `cols` (each `dim` long, with its forcing) from t to t + h; the
-    /// shapes at t (their right limit) must be in `sh[0]`, and those at t + h (their left
-    /// limit, `Coupled::joint_eps_m` before) are left there.
+    /// Steps the columns `cols` (m = `forcing.len()` of them, component-major: component i
+    /// of column c at `i·m + c`, each column with its forcing) from t to t + h; the shapes at
+    /// t (their right limit) must be in `sh[0]`, and those at t + h (their left limit,
+    /// `Coupled::joint_eps_m` before) are left there.
     pub(super) fn step(
         &mut self,
         cp: &Coupled<'_>,
@@ -362,44 +485,45 @@ impl Rk4 {
                 .collect();
             self.half_step_s = h;
         }
-        let d = cp.dim();
-        cp.shapes_at(cp.v * (t + 0.5 * h), &mut self.sh[1]);
-        cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), &mut self.sh[2]);
-        let (tmp, ex, e) = (&mut self.tmp, &mut self.carried, &self.half);
-        for (x, &fc) in cols.chunks_exact_mut(d).zip(forcing) {
-            let [k1, k2, k3, k4] = &mut self.k;
-            cp.rhs(&self.sh[0], x, fc, k1, None);
-            // k2 at E(h/2)(x + h/2 k1).
-            for i in 0..d {
-                tmp[i] = x[i] + 0.5 * h * k1[i];
-            }
-            Self::carry(cp, e, tmp);
-            cp.rhs(&self.sh[1], tmp, fc, k2, None);
-            // k3 at E(h/2) x + h/2 k2.
-            ex.copy_from_slice(x);
-            Self::carry(cp, e, ex);
-            for i in 0..d {
-                tmp[i] = ex[i] + 0.5 * h * k2[i];
-            }
-            cp.rhs(&self.sh[1], tmp, fc, k3, None);
-            // k4 at E(h/2)(E(h/2) x + h k3).
-            for i in 0..d {
-                tmp[i] = ex[i] + h * k3[i];
-            }
-            Self::carry(cp, e, tmp);
-            cp.rhs(&self.sh[2], tmp, fc, k4, None);
-            // x ← E(h/2)[E(h/2)(x + h/6 k1) + h/3 (k2 + k3)] + h/6 k4.
-            for i in 0..d {
-                x[i] += h / 6.0 * k1[i];
-            }
-            Self::carry(cp, e, x);
-            for i in 0..d {
-                x[i] += h / 3.0 * (k2[i] + k3[i]);
-            }
-            Self::carry(cp, e, x);
-            for i in 0..d {
-                x[i] += h / 6.0 * k4[i];
-            }
+        let m = forcing.len();
+        for v in self.k.iter_mut().chain([&mut self.tmp, &mut self.carried]) {
+            v.resize(cols.len(), 0.0);
+        }
+        self.stage_shapes(cp, t, h);
+        let (tmp, ex, e, w) = (&mut self.tmp, &mut self.carried, &self.half, &mut self.work);
+        let [k1, k2, k3, k4] = &mut self.k;
+        let x = cols;
+        cp.rhs(&self.sh[0], x, forcing, k1, w, None);
+        // k2 at E(h/2)(x + h/2 k1).
+        for ((t, x), k) in tmp.iter_mut().zip(&*x).zip(&*k1) {
+            *t = x + 0.5 * h * k;
+        }
+        Self::carry(cp, e, tmp, m);
+        cp.rhs(&self.sh[1], tmp, forcing, k2, w, None);
+        // k3 at E(h/2) x + h/2 k2.
+        ex.copy_from_slice(x);
+        Self::carry(cp, e, ex, m);
+        for ((t, x), k) in tmp.iter_mut().zip(&*ex).zip(&*k2) {
+            *t = x + 0.5 * h * k;
+        }
+        cp.rhs(&self.sh[1], tmp, forcing, k3, w, None);
+        // k4 at E(h/2)(E(h/2) x + h k3).
+        for ((t, x), k) in tmp.iter_mut().zip(&*ex).zip(&*k3) {
+            *t = x + h * k;
+        }
+        Self::carry(cp, e, tmp, m);
+        cp.rhs(&self.sh[2], tmp, forcing, k4, w, None);
+        // x ← E(h/2)[E(h/2)(x + h/6 k1) + h/3 (k2 + k3)] + h/6 k4.
+        for (x, k) in x.iter_mut().zip(&*k1) {
+            *x += h / 6.0 * k;
+        }
+        Self::carry(cp, e, x, m);
+        for ((x, a), b) in x.iter_mut().zip(&*k2).zip(&*k3) {
+            *x += h / 3.0 * (a + b);
+        }
+        Self::carry(cp, e, x, m);
+        for (x, k) in x.iter_mut().zip(&*k4) {
+            *x += h / 6.0 * k;
         }
         self.sh.swap(0, 2);
     }
@@ -433,4 +557,84 @@ pub(super) fn time_grid(
         });
     }
     Ok((t_unit / steps as f64, steps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::guideway::{Beam, Guideway, Layout, SpanChain};
+    use nalgebra::DMatrix;
+
+    /// The TR06 train: two cars on four frames, magnets of 6.192 m.
+    fn train() -> MaglevTrain {
+        let (mf, mc) = (8000.0, 29_200.0);
+        let share = mf + mc / 4.0;
+        let wp = 2.0 * std::f64::consts::PI * 7.0;
+        let frames = MaglevTrain::evenly_spaced(25.5, 4);
+        MaglevTrain {
+            cars: 2,
+            car_length_m: 25.5,
+            secondary_positions_m: frames.clone(),
+            frame_positions_m: frames,
+            magnet_length_m: 6.192,
+            frame_mass_kg: mf,
+            cabin_mass_kg: mc,
+            cabin_pitch_inertia_kg_m2: 1.6e6,
+            primary_stiffness_n_per_m: share * wp * wp,
+            primary_damping_ns_per_m: 2.0 * 0.4 * share * wp,
+            secondary_stiffness_n_per_m: 3.0e5,
+            secondary_damping_ns_per_m: 2.0e4,
+        }
+    }
+
+    #[test]
+    fn the_sampled_coupling_trace_bounds_the_couplings_largest_eigenvalue_along_the_travel() {
+        // The step rule takes g, the largest trace of G = Σ_f ψ̄_f ψ̄_fᵀ at 64 positions of the
+        // first magnet over a unit, for G's largest eigenvalue anywhere. Against G itself
+        // (every slot's modes) at 2048 positions: the sampled trace within 3 % of the densely
+        // sampled one (3 % on g is at most 3 % on the rate) and never above it, and above G's
+        // largest eigenvalue at every position.
+        let chain = Guideway::from(SpanChain {
+            spans_m: vec![24.858; 3],
+            continuous: true,
+            bearing_stiffness_n_per_m: None,
+            bending_stiffness_n_m2: vec![2.45e10; 3],
+            mass_kg_per_m: vec![3750.0; 3],
+            damping_ratio: 0.02,
+            modes: 6,
+            elements_per_span: 0,
+        });
+        let span = Guideway::from(
+            Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4).unwrap(),
+        );
+        let t = train();
+        for g in [chain, span] {
+            let basis = g.modal_basis().unwrap();
+            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind);
+            let sampled = cp.coupling_trace();
+            let (ng, mut sh) = (cp.ng(), cp.shapes());
+            let (mut dense, mut top) = (0.0f64, 0.0f64);
+            for k in 0..2048 {
+                cp.shapes_at(cp.unit_m * k as f64 / 2048.0, &mut sh);
+                let mut gm = DMatrix::<f64>::zeros(ng, ng);
+                for f in 0..cp.frames() {
+                    // Only the slots the magnet is on hold this position's values.
+                    let (j0, j1) = sh.on[f];
+                    let mut p = nalgebra::DVector::<f64>::zeros(ng);
+                    for i in j0 * cp.n..j1 * cp.n {
+                        p[i] = sh.mean[f * ng + i];
+                    }
+                    gm += &p * p.transpose();
+                }
+                dense = dense.max(gm.trace());
+                top = top.max(gm.symmetric_eigenvalues().max());
+            }
+            assert!(sampled <= dense * (1.0 + 1e-12), "{sampled} > {dense}");
+            assert!(sampled >= 0.97 * dense, "{sampled} against {dense}");
+            assert!(
+                top <= sampled,
+                "largest eigenvalue {top} above the bound {sampled}"
+            );
+        }
+    }
 }

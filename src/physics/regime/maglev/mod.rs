@@ -33,10 +33,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::Analysis;
 use super::from_rest::FromRest;
 use super::peaks::{ModalSeries, free_propagator};
 use super::steady::SteadyState;
+use super::{Analysis, check_speed};
 use crate::error::{Result, invalid};
 use crate::physics::System;
 use crate::physics::response::CabinRecord;
@@ -45,7 +45,7 @@ use crate::physics::vehicle::MaglevTrain;
 mod coupled;
 mod series;
 
-use coupled::{Coupled, Rk4, Slots, time_grid};
+use coupled::{Coupled, Lawson4, Slots, time_grid};
 use series::{Run, VehicleSeries, record_run, summarise};
 
 /// The most samples × guideway coordinates a run from rest may record (8 bytes each).
@@ -63,14 +63,6 @@ pub fn maglev_time_steps(
     Ok(time_grid(&cp, train, analysis)?.1)
 }
 
-fn check_speed(system: &System, speed_m_s: f64) -> Result<()> {
-    system.validate()?;
-    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
-        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
-    }
-    Ok(())
-}
-
 /// The steady passage of a maglev train at `speed_m_s`: its peaks, histories and the period's
 /// cabin record.
 pub fn maglev_steady(
@@ -84,21 +76,27 @@ pub fn maglev_steady(
     let cp = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
     let (dt, steps) = time_grid(&cp, train, analysis)?;
 
-    // The unit map's columns: the particular one, then one a component of the entry state.
+    // The unit map's columns: the particular one, then one a component of the entry state,
+    // stored component-major (component i of column c at i·m + c, m = ne + 1).
     let (d, ne) = (cp.dim(), cp.entry_dim());
-    let mut cols = vec![0.0; d * (ne + 1)];
-    let mut forcing = vec![0.0; ne + 1];
+    let m = ne + 1;
+    let mut cols = vec![0.0; d * m];
+    let mut forcing = vec![0.0; m];
     forcing[0] = 1.0;
     for j in 0..ne {
-        cols[(j + 1) * d + embed_index(&cp, j)] = 1.0;
+        cols[embed_index(&cp, j) * m + j + 1] = 1.0;
     }
-    let mut rk = Rk4::new(&cp);
+    let mut rk = Lawson4::new(&cp);
+    rk.keep_shapes();
     cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
     for k in 0..steps {
         rk.step(&cp, k as f64 * dt, dt, &mut cols, &forcing);
     }
-    let exit = |c: usize| shift(&cp, &cols[c * d..(c + 1) * d]);
-    let a = DMatrix::from_fn(ne, ne, |i, j| exit(j + 1)[i]);
+    let exit = |c: usize| shift(&cp, &(0..d).map(|i| cols[i * m + c]).collect::<Vec<_>>());
+    let mut a = DMatrix::zeros(ne, ne);
+    for j in 0..ne {
+        a.set_column(j, &DVector::from_vec(exit(j + 1)));
+    }
     let b = DVector::from_vec(exit(0));
     let (z, rho) = super::steady::solve_unit_map(&a, &b)?;
     let units_to_settle = units_to_settle(&cp, system, &a, &z);
@@ -108,6 +106,7 @@ pub fn maglev_steady(
     for (j, zj) in z.iter().enumerate() {
         x[embed_index(&cp, j)] = *zj;
     }
+    rk.replay();
     let run = record_run(&cp, &mut rk, &mut x, dt, steps, steps);
     let modal = unit_history(&cp, train, &run, &x, dt, steps);
     let vs = VehicleSeries::new(&cp, train, &run, 0..steps + 1, dt);
@@ -138,6 +137,11 @@ pub fn maglev_from_rest(
 ) -> Result<FromRest> {
     check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
+    // The steady state's step: its rate with the whole train on the units (over the line's
+    // first unit, which sets the line's own bound, only the train's front is on), and its
+    // grid's limit, not one scaled by the line's units (the record's is checked below).
+    let behind = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    let (dt, steps) = time_grid(&behind, train, analysis)?;
     let cp = Coupled::new(
         &basis,
         train,
@@ -145,7 +149,6 @@ pub fn maglev_from_rest(
         analysis.coupling,
         Slots::Line(units),
     );
-    let (dt, steps) = time_grid(&cp, train, analysis)?;
     // After the front has left the last unit: the rest of the train, and one unit more.
     let after = ((train.loaded_length_m() + cp.unit_m) / (cp.v * dt)).ceil() as usize;
     let total = units * steps + after;
@@ -163,7 +166,7 @@ pub fn maglev_from_rest(
             ),
         ));
     }
-    let mut rk = Rk4::new(&cp);
+    let mut rk = Lawson4::new(&cp);
     let mut x = vec![0.0; cp.dim()];
     let run = record_run(&cp, &mut rk, &mut x, dt, total, steps);
 

@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use super::coupled::{Coupled, FrameOutputs, Rk4};
+use super::coupled::{Coupled, FrameOutputs, Lawson4};
 use crate::physics::regime::Analysis;
 use crate::physics::regime::peaks::{ModalSeries, deflection_peaks};
 use crate::physics::response::{CabinRecord, History, Peaks, refined_abs_max, refined_max};
@@ -32,7 +32,7 @@ pub(super) struct Run {
 /// both limits at every `per_unit`-th (where the first magnet's front is on a joint).
 pub(super) fn record_run(
     cp: &Coupled<'_>,
-    rk: &mut Rk4,
+    rk: &mut Lawson4,
     x: &mut [f64],
     dt: f64,
     steps: usize,
@@ -64,14 +64,21 @@ pub(super) fn record_run(
             cp.shapes_at(eps, &mut rk.sh[0]);
         }
         // The left limit (at k = 0 there is none: the right one stands for it).
-        cp.rhs(&rk.sh[0], x, 1.0, &mut dx, Some(&mut out));
+        cp.rhs(&rk.sh[0], x, &[1.0], &mut dx, &mut rk.work, Some(&mut out));
         if k % per_unit == 0 {
             if k > 0 {
                 cp.shapes_at(s + eps, &mut rk.sh[0]);
             }
             let mut right = outputs();
             let mut rdx = vec![0.0; d];
-            cp.rhs(&rk.sh[0], x, 1.0, &mut rdx, Some(&mut right));
+            cp.rhs(
+                &rk.sh[0],
+                x,
+                &[1.0],
+                &mut rdx,
+                &mut rk.work,
+                Some(&mut right),
+            );
             p.joint.push((rdx[nd..2 * nd].to_vec(), right));
         }
         p.vehicle.extend_from_slice(&x[..2 * nd]);
