@@ -347,10 +347,9 @@ impl<'a> Coupled<'a> {
     /// The largest trace Σ_f |ψ̄_f|² of the coupling over the first magnet's travel along one
     /// unit, sampled at `COUPLING_SAMPLES` positions (the traces vary on the scale of the
     /// highest mode's half wave, several samples apart). On the shipped trains it is 4 to 7
-    /// times G's largest eigenvalue; that eigenvalue in its place lengthens the step by 45 %
-    /// on the 3-span chain, but then the peaks move by up to 6.6e-4 (the contact force's
-    /// smallest), past the 1e-4 that the step four times finer confirms with the trace
-    /// (docs/performance.md §10).
+    /// times G's largest eigenvalue; that eigenvalue in its place takes 31 % fewer steps on
+    /// the 3-span chain, but its peaks are then four times further from a step four times
+    /// finer at 50 km/h (7.5e-4 against 1.8e-4: docs/performance.md §10).
     fn coupling_trace(&self) -> f64 {
         let mut sh = self.shapes();
         let ng = self.ng();
