@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::design::global::ProgressFn;
 use crate::design::problem::DesignProblem;
 use crate::design::runner::{DesignOutcome, run_design};
-use crate::io::design::{DesignSpec, design_toml, parse_design};
+use crate::io::design::{DesignSpec, design_toml, parse_design_replaying};
 use crate::io::output::{
     DesignSummary, OutputDir, Summary, history_csv, history_file_name, peaks_csv, summary,
 };
@@ -132,12 +132,17 @@ pub fn run(
     replay_dir: Option<&Path>,
     hooks: &Hooks<'_>,
 ) -> Result<Run, RunError> {
-    let spec = parse_design(&problem.text, &problem.file, &problem.stem)?;
+    // The record is read before the design is built, so that the baseline's evaluation for
+    // the objective's scale is replayed too rather than computed.
+    let records = replay_dir
+        .and_then(|d| read_evaluations(&d.join("evaluations.jsonl"), fingerprint(&problem.text)))
+        .unwrap_or_default();
+    let spec = parse_design_replaying(&problem.text, &problem.file, &problem.stem, records)?;
     let study = match &spec {
         Some(s) => s.baseline.clone(),
         None => problem.study()?,
     };
-    run_parsed(problem, study, spec, replay_dir, hooks)
+    run_parsed(problem, study, spec, None, hooks)
 }
 
 /// Runs a parsed problem: the study and, for a design, its spec (whose problem may have been

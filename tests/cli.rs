@@ -84,6 +84,14 @@ fn every_shipped_problem_runs() {
                     "reports/{} is not this code's: rerun the README's main job",
                     stem.display()
                 );
+                // And it is whole: the same problem on the same numerics takes the same
+                // path, so nothing is left to compute.
+                assert_eq!(
+                    s["design"]["evaluations_computed"],
+                    0,
+                    "reports/{} misses evaluations this run needed",
+                    stem.display()
+                );
             }
             let c = run(&["check", path.to_str().unwrap()]);
             assert!(c.status.success());

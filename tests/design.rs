@@ -275,15 +275,20 @@ fn a_design_run_writes_its_outputs_and_replays_its_evaluations() {
         "baseline and optimum series with 4 points each"
     );
 
-    // A rerun replays the recorded evaluations: at most the baseline is computed again.
+    // A rerun replays the recorded evaluations, the baseline's for the objective's scale
+    // among them: nothing is computed again.
     let o3 = run_text("outputs-again", &text, &out);
     assert!(o3.status.success());
     let s2: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert!(
-        s2["design"]["evaluations_computed"].as_u64().unwrap() <= 1,
-        "{}",
-        s2["design"]["evaluations_computed"]
+    assert_eq!(
+        s2["design"]["evaluations_computed"], 0,
+        "replayed {}",
+        s2["design"]["evaluations_replayed"]
+    );
+    assert_eq!(
+        s2["design"]["evaluations_replayed"], d["evaluations_computed"],
+        "every evaluation of the first run is replayed"
     );
     assert_eq!(
         s2["design"]["optimum"], d["optimum"],

@@ -7,6 +7,7 @@ use maglev_design::io::problem::parse;
 use maglev_design::io::writer::to_toml;
 use maglev_design::physics::guideway::SpanChain;
 use maglev_design::physics::vehicle::MaglevTrain;
+use maglev_design::units::G_M_S2;
 use maglev_design::{
     Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, System, TwoStage, Vehicle,
     from_rest, kmh_to_m_s, steady_state,
@@ -173,6 +174,17 @@ fn against_force_train(
             (mt.deflection_max_m - ft.deflection_max_m).abs() / scale,
             f64::max,
         )
+}
+
+/// problems/tr06_train_continuous.toml's chain: three continuous spans of 24.858 m of the
+/// concrete girder (36.8 kN/m, EI 2.4535e10 N·m²), six modes.
+fn shipped_chain() -> SpanChain {
+    SpanChain {
+        spans_m: vec![24.858; 3],
+        bending_stiffness_n_m2: vec![2.4535e10; 3],
+        mass_kg_per_m: vec![36.8e3 / G_M_S2; 3],
+        ..three_spans()
+    }
 }
 
 fn three_spans() -> SpanChain {
@@ -490,25 +502,32 @@ fn from_rest_the_shipped_train_settles_to_its_steady_state() {
 fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
     // Convergence in the time step: Lawson's RK4 at the default ρΔt = 0.45 (and the highest
     // mode sampled at ω_NΔt = 0.8) against a step four times finer, for the shipped train on
-    // the concrete span and on the 3-span chain, coupled at 400 km/h. RK4's error falls as
-    // Δt⁴, so the finer run is 256 times closer to the limit: every peak within 1e-4. The gap
-    // y_f + ū_f is the difference of the frame's motion and the guideway's, ten times smaller
-    // than either, so its error is measured on the deflection's scale.
+    // the concrete span and on the 3-span chain, coupled at 400 and 475 km/h. RK4's error
+    // falls as Δt⁴, so the finer run is 256 times closer to the limit: every peak within 1e-4.
+    // The gap y_f + ū_f is the difference of the frame's motion and the guideway's, ten times
+    // smaller than either, so its error is measured on the deflection's scale. At 475 km/h on
+    // the chain the frames' largest acceleration and smallest force fall where a magnet's
+    // tail crosses a joint, a corner of both signals: read from the samples alone they were
+    // 2.5e-3 apart (docs/performance.md §10).
+    // (That chain is problems/tr06_train_continuous.toml's.)
     let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
     let coarse = Analysis::default();
-    let r = Resolution::default();
-    let fine = Analysis::default().with_resolution(Resolution {
-        max_omega_dt: r.max_omega_dt / 4.0,
-        max_mode_omega_dt: r.max_mode_omega_dt / 4.0,
-        ..r
-    });
-    for g in [
-        Guideway::from(concrete(4, 0.02)),
-        Guideway::from(three_spans()),
+    // Four times the default's steps, whether its rates or the floor of 200 set them.
+    let fine = |steps: usize| {
+        Analysis::default().with_resolution(Resolution {
+            steps_per_unit: Some(4 * steps),
+            ..Resolution::default()
+        })
+    };
+    for (g, kmh) in [
+        (Guideway::from(concrete(4, 0.02)), 400.0),
+        (Guideway::from(three_spans()), 400.0),
+        (Guideway::from(concrete(4, 0.02)), 475.0),
+        (Guideway::from(shipped_chain()), 475.0),
     ] {
-        let a = steady(g.clone(), train.clone(), 400.0, &coarse);
-        let b = steady(g, train.clone(), 400.0, &fine);
-        assert!(b.steps_per_unit >= 4 * a.steps_per_unit - 4);
+        let a = steady(g.clone(), train.clone(), kmh, &coarse);
+        let b = steady(g, train.clone(), kmh, &fine(a.steps_per_unit));
+        assert_eq!(b.steps_per_unit, 4 * a.steps_per_unit);
         let (a, b) = (a.peaks, b.peaks);
         for (what, x, y) in [
             ("deflection", a.deflection_max_m, b.deflection_max_m),
@@ -525,10 +544,13 @@ fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
                 b.primary_acc_max_m_s2.unwrap(),
             ),
         ] {
-            assert!(rel(x, y) < 1e-4, "{what}: {x} against {y}");
+            assert!(rel(x, y) < 1e-4, "{what} at {kmh} km/h: {x} against {y}");
         }
         let gap = (a.primary_stroke_max_m.unwrap() - b.primary_stroke_max_m.unwrap()).abs();
-        assert!(gap < 1e-4 * b.deflection_max_m, "gap: {gap} m");
+        assert!(
+            gap < 1e-4 * b.deflection_max_m,
+            "gap at {kmh} km/h: {gap} m"
+        );
     }
 }
 

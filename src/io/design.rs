@@ -15,8 +15,8 @@ use super::problem::{ProblemError, nearest_speed, parse};
 use super::reader::{Reader, parse_table, show, suggestion};
 use super::schema::{MAX_DESIGN_SPEEDS, schema};
 use crate::design::problem::{
-    Constraint, DesignProblem, Evaluator, LinearRow, LoadCase, Objective, Statement, SystemFactory,
-    Variable,
+    Constraint, DesignProblem, Evaluator, LinearRow, LoadCase, Objective, Record, Statement,
+    SystemFactory, Variable,
 };
 use crate::design::runner::{DesignSettings, Method};
 use crate::physics::System;
@@ -152,8 +152,19 @@ pub fn parse_design(
     file: &str,
     default_name: &str,
 ) -> Result<Option<DesignSpec>, ProblemError> {
+    parse_design_replaying(text, file, default_name, Vec::new())
+}
+
+/// As `parse_design`, with the problem's log seeded from an earlier run's evaluations before
+/// the baseline is evaluated (`DesignProblem::replaying`).
+pub fn parse_design_replaying(
+    text: &str,
+    file: &str,
+    default_name: &str,
+    records: Vec<Record>,
+) -> Result<Option<DesignSpec>, ProblemError> {
     match read_design(text, file, default_name)? {
-        Some(draft) => draft.build().map(Some),
+        Some(draft) => draft.build_replaying(records).map(Some),
         None => Ok(None),
     }
 }
@@ -265,6 +276,11 @@ pub fn read_design(
 impl DesignDraft {
     /// The design problem: its system factory, time grids and baseline evaluation.
     pub fn build(self) -> Result<DesignSpec, ProblemError> {
+        self.build_replaying(Vec::new())
+    }
+
+    /// As `build`, with the log seeded from `records` first.
+    pub fn build_replaying(self, records: Vec<Record>) -> Result<DesignSpec, ProblemError> {
         let DesignDraft {
             file,
             stem,
@@ -290,7 +306,7 @@ impl DesignDraft {
             baseline.contact_velocity,
         )
         .map_err(corners)?;
-        let problem = DesignProblem::new(statement, evaluator).map_err(corners)?;
+        let problem = DesignProblem::replaying(statement, evaluator, records).map_err(corners)?;
         Ok(DesignSpec {
             problem,
             settings,

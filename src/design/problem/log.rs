@@ -124,7 +124,7 @@ impl EvaluationLog {
                 taken += 1;
             }
         }
-        self.replayed.store(taken, Ordering::Relaxed);
+        self.replayed.fetch_add(taken, Ordering::Relaxed);
         taken
     }
 

@@ -43,12 +43,23 @@ impl DesignProblem {
     /// Sets up the problem: the evaluator fixes the time grids, and the objective's scale is
     /// the baseline's value.
     pub fn new(statement: Statement, evaluator: Evaluator) -> crate::Result<Self> {
+        Self::replaying(statement, evaluator, Vec::new())
+    }
+
+    /// As `new`, with the log seeded from an earlier run's evaluations first (`replay`), so
+    /// that the baseline's evaluation for the scale is taken from them when they hold it.
+    pub fn replaying(
+        statement: Statement,
+        evaluator: Evaluator,
+        records: Vec<Record>,
+    ) -> crate::Result<Self> {
         let mut p = DesignProblem {
             statement,
             evaluator,
             log: EvaluationLog::default(),
             objective_scale: 1.0,
         };
+        p.replay(records);
         if let Objective::MinimizeQuantity(q) = &p.statement.objective {
             let worst = p
                 .record(&p.statement.baseline())?

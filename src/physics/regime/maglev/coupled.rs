@@ -38,6 +38,8 @@ pub(super) struct Coupled<'a> {
     /// Each frame's magnet front edge behind the first magnet's, m.
     offsets_m: Vec<f64>,
     magnet_m: f64,
+    /// Where along a unit the shapes' slope jumps (`corner_supports`), m.
+    corner_supports_m: Vec<f64>,
     /// Each frame's static load, N.
     weights_n: Vec<f64>,
     kp: f64,
@@ -115,6 +117,7 @@ impl<'a> Coupled<'a> {
             cars: train.cars,
             offsets_m: train.magnet_offsets_m(),
             magnet_m: train.magnet_length_m,
+            corner_supports_m: Self::corner_supports(basis),
             weights_n: train.static_frame_loads_n(),
             kp: train.primary_stiffness_n_per_m,
             cp: train.primary_damping_ns_per_m,
@@ -125,6 +128,10 @@ impl<'a> Coupled<'a> {
         }
     }
 
+    /// Each frame's magnet length, m (0: a point).
+    pub(super) fn magnet_length_m(&self) -> f64 {
+        self.magnet_m
+    }
     pub(super) fn frames(&self) -> usize {
         self.offsets_m.len()
     }
@@ -198,6 +205,64 @@ impl<'a> Coupled<'a> {
     /// far above the rounding of v·t and far below anything the shapes resolve.
     pub(super) fn joint_eps_m(&self) -> f64 {
         1e-9 * self.unit_m
+    }
+
+    /// The first magnet's travels s in (s0, s1], ascending, at which an end of frame f's
+    /// magnet is on a support where the shapes' slope jumps (`corner_supports`), as (s, f).
+    /// There ψ̄' (the difference of ψ at the magnet's ends over its length) turns a corner,
+    /// and with it ū̇, the frame's acceleration and its force; a point magnet's ū̇ jumps.
+    /// Samples either side do not resolve a peak there (docs/model.md §12).
+    pub(super) fn corners_between(&self, s0: f64, s1: f64, out: &mut Vec<(f64, usize)>) {
+        out.clear();
+        let u = self.unit_m;
+        let ends: &[f64] = if self.magnet_m > 0.0 {
+            &[0.0, self.magnet_m]
+        } else {
+            &[0.0]
+        };
+        for &support in &self.corner_supports_m {
+            for (f, &a) in self.offsets_m.iter().enumerate() {
+                for &e in ends {
+                    // s − a − e ≡ support (mod U): the first such s beyond s0.
+                    let base = support + a + e;
+                    let s = base + ((s0 - base) / u).floor() * u + u;
+                    let s = if s - u > s0 { s - u } else { s };
+                    if s > s0 && s <= s1 {
+                        out.push((s, f));
+                    }
+                }
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    }
+
+    /// Where along a unit the shapes' slope jumps, m: its joint (one unit's shapes meet the
+    /// next's there, at rest or not) and each inner support where a mode's slope differs
+    /// either side by more than 1e-6 of the largest (a span simply supported on its own; a
+    /// continuous chain's slope is continuous there).
+    fn corner_supports(basis: &ModalBasis) -> Vec<f64> {
+        let (n, unit) = (basis.len(), basis.unit_length_m());
+        let delta = 1e-9 * unit;
+        let (mut left, mut right) = (vec![0.0; n], vec![0.0; n]);
+        let mut at = vec![0.0];
+        let mut support = 0.0;
+        for span in &basis.spans_m[..basis.spans_m.len().saturating_sub(1)] {
+            support += span;
+            basis.slopes_at(support - delta, &mut left);
+            basis.slopes_at(support + delta, &mut right);
+            let scale = left
+                .iter()
+                .chain(&right)
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            let jump = left
+                .iter()
+                .zip(&right)
+                .fold(0.0f64, |m, (l, r)| m.max((l - r).abs()));
+            if jump > 1e-6 * scale {
+                at.push(support);
+            }
+        }
+        at
     }
 
     /// Whether a magnet with its front `front_m` into a unit has any of its length on it
@@ -392,11 +457,19 @@ pub(super) struct Lawson4 {
 
 /// The shapes each step takes at its middle and end, kept from one pass over a grid for the
 /// next pass over the same grid (the steady state's columns, then its recorded period): the
-/// same numbers, computed once.
+/// same numbers, computed once. Each is kept with its step's t and h, and replayed only for
+/// the same step: any other is computed afresh.
 enum Tape {
     Off,
-    Keep(Vec<[Shapes; 2]>),
-    Replay(Vec<[Shapes; 2]>, usize),
+    Keep(Vec<Kept>),
+    Replay(Vec<Kept>, usize),
+}
+
+/// One step's shapes on the tape, with the step they belong to.
+struct Kept {
+    t: f64,
+    h: f64,
+    shapes: [Shapes; 2],
 }
 
 impl Lawson4 {
@@ -418,8 +491,9 @@ impl Lawson4 {
         self.tape = Tape::Keep(Vec::new());
     }
 
-    /// The steps that follow take the kept shapes, from the first kept step on: they must
-    /// be the same steps (t and h) as those kept.
+    /// The steps that follow take the kept shapes, from the first kept step on, as long as
+    /// they are the same steps (t and h) as those kept; from the first that is not, the
+    /// shapes are computed.
     pub(super) fn replay(&mut self) {
         self.tape = match std::mem::replace(&mut self.tape, Tape::Off) {
             Tape::Keep(t) | Tape::Replay(t, _) => Tape::Replay(t, 0),
@@ -431,16 +505,24 @@ impl Lawson4 {
     fn stage_shapes(&mut self, cp: &Coupled<'_>, t: f64, h: f64) {
         let [_, mid, end] = &mut self.sh;
         match &mut self.tape {
-            Tape::Replay(tape, next) if *next < tape.len() => {
-                mid.clone_from(&tape[*next][0]);
-                end.clone_from(&tape[*next][1]);
+            Tape::Replay(tape, next) if tape.get(*next).is_some_and(|k| k.t == t && k.h == h) => {
+                let [m, e] = &tape[*next].shapes;
+                mid.clone_from(m);
+                end.clone_from(e);
                 *next += 1;
             }
             tape => {
                 cp.shapes_at(cp.v * (t + 0.5 * h), mid);
                 cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
-                if let Tape::Keep(kept) = tape {
-                    kept.push([mid.clone(), end.clone()]);
+                match tape {
+                    Tape::Keep(kept) => kept.push(Kept {
+                        t,
+                        h,
+                        shapes: [mid.clone(), end.clone()],
+                    }),
+                    // Off the kept grid: the rest is not replayed.
+                    Tape::Replay(..) => *tape = Tape::Off,
+                    Tape::Off => {}
                 }
             }
         }
@@ -586,6 +668,59 @@ mod tests {
         }
     }
 
+    /// A chain of the concrete girder's section (EI 2.45e10 N·m², 3750 kg/m), six modes.
+    fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
+        let n = spans_m.len();
+        Guideway::from(SpanChain {
+            spans_m,
+            continuous,
+            bearing_stiffness_n_per_m: None,
+            bending_stiffness_n_m2: vec![2.45e10; n],
+            mass_kg_per_m: vec![3750.0; n],
+            damping_ratio: 0.02,
+            modes: 6,
+            elements_per_span: 0,
+        })
+    }
+
+    #[test]
+    fn the_corners_are_every_magnet_ends_crossing_of_every_support_with_a_slope_jump() {
+        // Over one unit of the first magnet's travel, taken in 397 unequal pieces, each end
+        // of each frame's magnet crosses each support where the slope jumps exactly once:
+        // frames × ends × supports corners, each at an s with s − a_f − e ≡ support (mod U)
+        // to rounding for its own frame f. Spans simply supported one by one have a slope
+        // jump at every support; a continuous chain's inner supports have none, only its
+        // joint.
+        let t = train();
+        let offsets = t.magnet_offsets_m();
+        for (continuous, supports) in [(false, vec![0.0, 24.768, 49.536]), (true, vec![0.0])] {
+            let chain = concrete_chain(vec![24.768, 24.768, 31.0], continuous);
+            let basis = chain.modal_basis().unwrap();
+            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind);
+            assert_eq!(cp.corner_supports_m, supports);
+            let (u, start) = (cp.unit_m, 3.7);
+            let cuts: Vec<f64> = (0..=397)
+                .map(|k| start + u * (k as f64 / 397.0).powf(1.3))
+                .collect();
+            let (mut all, mut piece) = (Vec::new(), Vec::new());
+            for w in cuts.windows(2) {
+                cp.corners_between(w[0], w[1], &mut piece);
+                assert!(piece.iter().all(|&(s, _)| s > w[0] && s <= w[1]));
+                all.extend_from_slice(&piece);
+            }
+            assert_eq!(all.len(), offsets.len() * 2 * supports.len());
+            for &(s, f) in &all {
+                let a = offsets[f];
+                let hits = [0.0, t.magnet_length_m]
+                    .iter()
+                    .flat_map(|e| supports.iter().map(move |c| (s - a - e - c).rem_euclid(u)))
+                    .filter(|r| r.min(u - r) < 1e-9 * u)
+                    .count();
+                assert_eq!(hits, 1, "s = {s}, frame {f}");
+            }
+        }
+    }
+
     #[test]
     fn the_sampled_coupling_trace_bounds_the_couplings_largest_eigenvalue_along_the_travel() {
         // The step rule takes g, the largest trace of G = Σ_f ψ̄_f ψ̄_fᵀ at 64 positions of the
@@ -593,16 +728,7 @@ mod tests {
         // (every slot's modes) at 2048 positions: the sampled trace within 3 % of the densely
         // sampled one (3 % on g is at most 3 % on the rate) and never above it, and above G's
         // largest eigenvalue at every position.
-        let chain = Guideway::from(SpanChain {
-            spans_m: vec![24.858; 3],
-            continuous: true,
-            bearing_stiffness_n_per_m: None,
-            bending_stiffness_n_m2: vec![2.45e10; 3],
-            mass_kg_per_m: vec![3750.0; 3],
-            damping_ratio: 0.02,
-            modes: 6,
-            elements_per_span: 0,
-        });
+        let chain = concrete_chain(vec![24.858; 3], true);
         let span = Guideway::from(
             Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4).unwrap(),
         );

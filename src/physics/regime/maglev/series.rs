@@ -25,7 +25,26 @@ pub(super) struct Run {
     /// and the force, which the window starting there begins with (the main arrays hold the
     /// left limits, which end the window before).
     joint_steps: usize,
-    joint: Vec<(Vec<f64>, FrameOutputs)>,
+    joint: Vec<Side>,
+    /// The run's corners (`Coupled::corners_between`) in time order, each between two
+    /// samples or on the later one.
+    corners: Vec<Corner>,
+}
+
+/// One limit of the vehicle's signals at an instant: ÿ (nd) and the frames' outputs.
+type Side = (Vec<f64>, FrameOutputs);
+
+/// The vehicle at a corner of one frame's signals: the time, and both limits of ÿ (nd) and
+/// of the frames' outputs, the left first.
+struct Corner {
+    /// The sample it follows.
+    after: usize,
+    t_s: f64,
+    /// The frame whose magnet end is on the support.
+    frame: usize,
+    /// The vehicle's displacements y there (continuous).
+    y: Vec<f64>,
+    sides: [Side; 2],
 }
 
 /// Steps `x` over `steps` steps of `dt` from t = 0 (forcing 1) and records every sample, with
@@ -49,6 +68,7 @@ pub(super) fn record_run(
         force: Vec::with_capacity(samples * nf),
         joint_steps: per_unit,
         joint: Vec::new(),
+        corners: Vec::new(),
     };
     let outputs = || FrameOutputs {
         u: vec![0.0; nf],
@@ -58,6 +78,11 @@ pub(super) fn record_run(
     let mut out = outputs();
     let mut dx = vec![0.0; d];
     let eps = cp.joint_eps_m();
+    let mut corner = CornerStepper {
+        rk: Lawson4::new(cp),
+        at: Vec::new(),
+        x: Vec::new(),
+    };
     for k in 0..=steps {
         let s = cp.v * k as f64 * dt;
         if k == 0 {
@@ -88,10 +113,64 @@ pub(super) fn record_run(
         p.ud.extend_from_slice(&out.ud);
         p.force.extend_from_slice(&out.force);
         if k < steps {
+            corners_in_step(cp, &mut corner, x, (k, dt), &mut p.corners);
             rk.step(cp, k as f64 * dt, dt, x, &[1.0]);
         }
     }
     p
+}
+
+/// A corner stepper: its own Lawson4 (whose shape tape stays off) and scratch.
+struct CornerStepper {
+    rk: Lawson4,
+    at: Vec<(f64, usize)>,
+    x: Vec<f64>,
+}
+
+/// Appends the corners in (t_k, t_k + dt] to `corners`: the state stepped there from `x` (at t)
+/// by a step of its own, and both limits of ÿ and the frames' outputs.
+fn corners_in_step(
+    cp: &Coupled<'_>,
+    c: &mut CornerStepper,
+    x: &[f64],
+    (k, dt): (usize, f64),
+    corners: &mut Vec<Corner>,
+) {
+    let (nd, nf, eps) = (cp.nd(), cp.frames(), cp.joint_eps_m());
+    let (t, h) = (k as f64 * dt, dt);
+    cp.corners_between(cp.v * t, cp.v * (t + h), &mut c.at);
+    for &(s, frame) in &c.at {
+        let tc = (s / cp.v).clamp(t, t + h);
+        c.x.clear();
+        c.x.extend_from_slice(x);
+        cp.shapes_at(cp.v * t + eps, &mut c.rk.sh[0]);
+        c.rk.step(cp, t, tc - t, &mut c.x, &[1.0]);
+        let mut dx = vec![0.0; x.len()];
+        let sides = [s - eps, s + eps].map(|at| {
+            let mut out = FrameOutputs {
+                u: vec![0.0; nf],
+                ud: vec![0.0; nf],
+                force: vec![0.0; nf],
+            };
+            cp.shapes_at(at, &mut c.rk.sh[0]);
+            cp.rhs(
+                &c.rk.sh[0],
+                &c.x,
+                &[1.0],
+                &mut dx,
+                &mut c.rk.work,
+                Some(&mut out),
+            );
+            (dx[nd..2 * nd].to_vec(), out)
+        });
+        corners.push(Corner {
+            after: k,
+            t_s: tc,
+            frame,
+            y: c.x[..nd].to_vec(),
+            sides,
+        });
+    }
 }
 
 /// The vehicle's signals over a window of samples: per frame, its acceleration, gap change,
@@ -107,6 +186,13 @@ pub(super) struct VehicleSeries {
     ud: Vec<Vec<f64>>,
     /// (car, lever arm m, acceleration).
     cabin: Vec<(usize, f64, Vec<f64>)>,
+    /// Each frame's corners within the window (`Corner`): their times from the window's
+    /// start, and the frame's acceleration, force and gap there (both limits of each; the gap
+    /// turns a corner only under a point magnet, and is smooth under a spread one).
+    corner_t: Vec<Vec<f64>>,
+    corner_acc: Vec<Vec<f64>>,
+    corner_force: Vec<Vec<f64>>,
+    corner_gap: Vec<Vec<f64>>,
 }
 
 impl VehicleSeries {
@@ -147,7 +233,53 @@ impl VehicleSeries {
                 }
         };
         let half = 0.5 * train.car_length_m;
+        let corners: Vec<&Corner> = run
+            .corners
+            .iter()
+            .filter(|c| window.start <= c.after && c.after + 1 < window.end)
+            .collect();
+        // Frame f's own corners, with both limits of each; but a corner on the window's end
+        // (a joint, where the next window starts) only with its left limit, and one on its
+        // start only with its right, as the joint samples are taken.
+        let (t0, t1) = (window.start as f64 * dt, (window.end - 1) as f64 * dt);
+        let tol = cp.joint_eps_m() / cp.v;
+        fn sides(c: &Corner, t0: f64, t1: f64, tol: f64) -> &[Side] {
+            match c.t_s {
+                t if t >= t1 - tol => &c.sides[..1],
+                t if t <= t0 + tol => &c.sides[1..],
+                _ => &c.sides,
+            }
+        }
+        let at_corners = |f: usize, get: &dyn Fn(&Corner, &Side) -> f64| -> Vec<f64> {
+            corners
+                .iter()
+                .filter(|c| c.frame == f)
+                .flat_map(|c| sides(c, t0, t1, tol).iter().map(|side| get(c, side)))
+                .collect()
+        };
+        let spread = cp.magnet_length_m() > 0.0;
         VehicleSeries {
+            corner_t: (0..nf)
+                .map(|f| {
+                    corners
+                        .iter()
+                        .filter(|c| c.frame == f)
+                        .map(|c| c.t_s - window.start as f64 * dt)
+                        .collect()
+                })
+                .collect(),
+            corner_acc: (0..nf)
+                .map(|f| at_corners(f, &|_, (a, _)| a[cp.frame_dof(f)]))
+                .collect(),
+            corner_force: (0..nf)
+                .map(|f| at_corners(f, &|_, (_, o)| o.force[f]))
+                .collect(),
+            corner_gap: (0..nf)
+                .map(|f| match spread {
+                    true => Vec::new(),
+                    false => at_corners(f, &|c, (_, o)| c.y[cp.frame_dof(f)] + o.u[f]),
+                })
+                .collect(),
             t: series(&|k| (k - window.start) as f64 * dt),
             frame_acc: per_frame(&|f, k| acc(k, cp.frame_dof(f))),
             gap: per_frame(&|f, k| at(k, cp.frame_dof(f)) + u(k, f)),
@@ -180,21 +312,30 @@ impl VehicleSeries {
         let t = &self.t;
         let abs_max =
             |xs: &[Vec<f64>]| xs.iter().map(|s| refined_abs_max(t, s)).fold(0.0, f64::max);
-        let f_max = self
-            .force
-            .iter()
-            .map(|s| refined_max(t, s).0)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let f_min = self
-            .force
-            .iter()
-            .map(|s| -refined_max(t, &s.iter().map(|x| -x).collect::<Vec<_>>()).0)
-            .fold(f64::INFINITY, f64::min);
+        let neg = |xs: &[f64]| xs.iter().map(|x| -x).collect::<Vec<_>>();
+        // Frame f's signal s with its corner values c: its corners are frame f's, unless it
+        // has no corner values (a spread magnet's gap is smooth on them).
+        let max = |f: usize, s: &[f64], c: &[f64]| {
+            let at: &[f64] = if c.is_empty() { &[] } else { &self.corner_t[f] };
+            max_with_corners(t, s, at, c)
+        };
+        // The largest and the smallest over every frame.
+        let extremes = |xs: &[Vec<f64>], cs: &[Vec<f64>]| {
+            xs.iter().zip(cs).enumerate().fold(
+                (f64::NEG_INFINITY, f64::INFINITY),
+                |(hi, lo), (f, (s, c))| (hi.max(max(f, s, c)), lo.min(-max(f, &neg(s), &neg(c)))),
+            )
+        };
+        let (f_max, f_min) = extremes(&self.force, &self.corner_force);
+        let abs_max_with_corners = |xs: &[Vec<f64>], cs: &[Vec<f64>]| {
+            let (hi, lo) = extremes(xs, cs);
+            hi.max(-lo).max(0.0)
+        };
         let cabin: Vec<Vec<f64>> = self.cabin.iter().map(|c| c.2.clone()).collect();
         Peaks {
-            primary_acc_max_m_s2: Some(abs_max(&self.frame_acc)),
+            primary_acc_max_m_s2: Some(abs_max_with_corners(&self.frame_acc, &self.corner_acc)),
             secondary_acc_max_m_s2: Some(abs_max(&cabin)),
-            primary_stroke_max_m: Some(abs_max(&self.gap)),
+            primary_stroke_max_m: Some(abs_max_with_corners(&self.gap, &self.corner_gap)),
             secondary_stroke_max_m: Some(abs_max(&self.stroke)),
             ..dp.to_peaks(cp.v, cp.basis.span_m, f_max, f_min)
         }
@@ -212,6 +353,25 @@ impl VehicleSeries {
                 })
                 .unwrap_or(0)
     }
+}
+
+/// The largest value of a signal sampled at `t`, whose slope may jump at the times
+/// `corner_t`, where it takes the values `corner_v` (any number of them, each an exact
+/// value of the signal there). The samples' quartic refinement (`refined_max`) assumes a
+/// smooth signal over the five samples it fits: it is taken only where no corner lies
+/// strictly inside them, the largest sample otherwise. The corners' values then stand for
+/// a peak on a corner, which no sample need be near.
+fn max_with_corners(t: &[f64], y: &[f64], corner_t: &[f64], corner_v: &[f64]) -> f64 {
+    let Some((i, &b)) = y.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
+        return corner_v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    };
+    let (lo, hi) = (t[i.saturating_sub(2)], t[(i + 2).min(t.len() - 1)]);
+    let peak = if corner_t.iter().any(|&c| c > lo && c < hi) {
+        b
+    } else {
+        refined_max(t, y).0
+    };
+    corner_v.iter().copied().fold(peak, f64::max)
 }
 
 /// What one unit's window gives: its peaks, the cabin record and (if kept) the histories.
@@ -269,5 +429,38 @@ pub(super) fn summarise(
         peaks,
         record,
         history,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_peak_on_a_corner_between_samples_is_its_corners_value() {
+        // A tent 1 − |t − c| − (t − c)²: its peak, 1 at c, is a corner that falls between
+        // samples 0.05 apart. The quartic through the samples around it misses it by more
+        // than 1 % (1.2 to 1.8 % at these c); with the corner's value the peak is exact, and
+        // the refinement is not used across it. A smooth signal's peak is refined as before.
+        let h = 0.05;
+        let t: Vec<f64> = (0..=40).map(|k| k as f64 * h).collect();
+        for c in [0.9137, 0.93, 0.975, 1.0201] {
+            let y: Vec<f64> = t
+                .iter()
+                .map(|&t| 1.0 - (t - c).abs() - (t - c).powi(2))
+                .collect();
+            let sampled = refined_max(&t, &y).0;
+            assert!((sampled - 1.0).abs() > 1e-2, "c = {c}: {sampled}");
+            let peak = max_with_corners(&t, &y, &[c], &[1.0, 1.0]);
+            assert_eq!(peak, 1.0, "c = {c}");
+        }
+        let y: Vec<f64> = t.iter().map(|&t| (3.0 * t).sin()).collect();
+        assert_eq!(max_with_corners(&t, &y, &[], &[]), refined_max(&t, &y).0);
+        // A corner far from the largest sample leaves its refinement alone, and its value
+        // counts only where it is larger.
+        assert_eq!(
+            max_with_corners(&t, &y, &[1.9], &[0.2]),
+            refined_max(&t, &y).0
+        );
     }
 }
