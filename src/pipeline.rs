@@ -142,16 +142,16 @@ pub fn run(
         Some(s) => s.baseline.clone(),
         None => problem.study()?,
     };
-    run_parsed(problem, study, spec, None, hooks)
+    run_parsed(problem, study, spec, hooks)
 }
 
 /// Runs a parsed problem: the study and, for a design, its spec (whose problem may have been
-/// built in code rather than read).
+/// built in code rather than read; an earlier run's evaluations are replayed where it is
+/// built, `parse_design_replaying`).
 pub fn run_parsed(
     problem: ProblemFile,
     study: Study,
     spec: Option<DesignSpec>,
-    replay_dir: Option<&Path>,
     hooks: &Hooks<'_>,
 ) -> Result<Run, RunError> {
     let fail = numerical(problem.file.clone());
@@ -159,12 +159,6 @@ pub fn run_parsed(
     let outcome = match &spec {
         Some(spec) => {
             let p = &spec.problem;
-            let fp = fingerprint(&problem.text);
-            if let Some(records) =
-                replay_dir.and_then(|d| read_evaluations(&d.join("evaluations.jsonl"), fp))
-            {
-                p.replay(records);
-            }
             let progress = hooks
                 .design_iteration
                 .as_ref()

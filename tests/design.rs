@@ -340,7 +340,7 @@ fn a_stalled_start_is_reported_as_stalled_in_the_summary_and_the_report() {
         text,
     };
     let study = spec.baseline.clone();
-    let run = run_parsed(problem, study, Some(spec), None, &Hooks::default()).unwrap();
+    let run = run_parsed(problem, study, Some(spec), &Hooks::default()).unwrap();
     let d = run.design.as_ref().unwrap();
     let Status::Stalled { reason } = &d.outcome.runs[0].status else {
         panic!(
