@@ -288,12 +288,9 @@ fn a_magnets_mean_mode_is_the_point_value_times_the_sinc_factor() {
     }
 }
 
-#[test]
-fn a_long_uniform_train_leaves_the_residual_of_the_closed_form() {
-    // Ten cars of 25 m whose five 5 m magnets abut: a uniform load 250 m long, uncoupled, on
-    // an undamped one-mode span. Once its front has crossed the span, mode 1 oscillates about
-    // its static value with amplitude |cos πr|/|4r² − 1| of it, r = f1 L/V (docs/model.md
-    // §11), read off the midspan history while the whole span is loaded: within 2e-3.
+/// Ten cars of 25 m whose five 5 m magnets abut (a uniform load 250 m long) and the undamped
+/// one-mode 25 m span under them: the span length, the span and the train.
+fn long_uniform_train() -> (f64, Beam, MaglevTrain) {
     let l = 25.0;
     let g = Beam::from_first_frequency(Layout::SingleSpan, l, 4000.0, 5.0, 0.0, 1).unwrap();
     let mut train = tr06_train(10, 7.0);
@@ -301,6 +298,16 @@ fn a_long_uniform_train_leaves_the_residual_of_the_closed_form() {
     train.frame_positions_m = MaglevTrain::evenly_spaced(l, 5);
     train.secondary_positions_m = train.frame_positions_m.clone();
     train.magnet_length_m = 5.0;
+    (l, g, train)
+}
+
+#[test]
+fn a_long_uniform_train_leaves_the_residual_of_the_closed_form() {
+    // Ten cars of 25 m whose five 5 m magnets abut: a uniform load 250 m long, uncoupled, on
+    // an undamped one-mode span. Once its front has crossed the span, mode 1 oscillates about
+    // its static value with amplitude |cos πr|/|4r² − 1| of it, r = f1 L/V (docs/model.md
+    // §11), read off the midspan history while the whole span is loaded: within 2e-3.
+    let (l, g, train) = long_uniform_train();
     for r in [0.7, 1.2] {
         let v = 5.0 * l / r;
         let a = Analysis::default()
@@ -599,4 +606,90 @@ fn from_rest_steps_as_the_steady_state_does() {
     let rest = from_rest(&s, v, 2, &a).unwrap();
     assert_eq!(rest.steps_per_unit, steady.steps_per_unit);
     assert_eq!(rest.time_step_s, steady.time_step_s);
+}
+
+#[test]
+fn a_trains_contraction_factor_and_settling_are_what_its_run_from_rest_shows() {
+    // The point vehicle's check (tests/vehicle.rs) for the train, on the report's route from
+    // rest rather than the unit map: the cars' entry state approaches the fixed point's by ρ a
+    // unit, and reaches it (1e-4 of y_m, velocities of y_m ω_1) when `units_to_settle` says.
+    // The run keeps the cars' entry states only, so those are compared.
+    let s = System::new(concrete(4, 0.02), Vehicle::MaglevTrain(tr06_train(2, 7.0)));
+    let v = kmh_to_m_s(400.0);
+    let a = Analysis::default();
+    let st = steady_state(&s, v, &a).unwrap();
+    assert!(!st.contraction_factor_is_upper_bound);
+    let fr = from_rest(&s, v, 40, &a).unwrap();
+    let (ym, w1) = (
+        s.reference_deflection_m().unwrap(),
+        s.guideway.first_omega_rad_s().unwrap(),
+    );
+    let nv = fr.entry_states[0].len();
+    let e = |k: usize| {
+        fr.entry_states[k]
+            .iter()
+            .zip(&st.entry_state[..nv])
+            .enumerate()
+            .map(|(i, (x, z))| (x - z).abs() / if i < nv / 2 { ym } else { ym * w1 })
+            .fold(0.0, f64::max)
+    };
+    // The error turns about once every three units and beats with the map's next eigenvalues;
+    // from unit 20 on the leading pair dominates, and the geometric mean over 20 units stands
+    // for its rate. (Over units 10 to 30 the next ones still show: 3 % low.)
+    let observed = (e(40) / e(20)).powf(1.0 / 20.0);
+    let reached = (0..=40).position(|k| e(k) < 1e-4).expect("never reached");
+    assert!(
+        rel(observed, st.contraction_factor) < 0.03,
+        "observed {observed} vs ρ {}",
+        st.contraction_factor
+    );
+    // The count watches the units' modes too, so it may be later than the cars' alone, but
+    // not by more than a unit. (Iterated from flexible units at rest under the train's rear,
+    // as it once was, it said 19 units here against the 23 the run from rest takes.)
+    assert!(
+        reached <= st.units_to_settle && st.units_to_settle <= reached + 1,
+        "predicted {} vs {reached}",
+        st.units_to_settle
+    );
+}
+
+#[test]
+fn uncoupled_a_long_trains_contraction_factor_is_its_cars_slowest_decay_over_a_unit() {
+    // Uncoupled, the units under the train feel its static loads alone, so the unit map is
+    // block-triangular: the cars' own motion over a unit, e^{A_car T}, beside the units'
+    // shift, which is nilpotent. ρ is then e^{max Re λ(A_car) T}, the first-order car matrix
+    // A_car = [0 I; −M⁻¹K −M⁻¹C]. Ten cars on 50 frames with ten units under them: a
+    // 160-state map, on which nalgebra's QR stalls and faer's eigenvalues are taken. The map
+    // is RK4's: its slowest pair (the cabins', |λ| ≈ 5 /s) sees |λ|Δt ≤ 0.015, so RK4's
+    // stability function is e^{λΔt} to (|λ|Δt)⁵/5! ≤ 6e-12 a step, about 1e-9 over a unit:
+    // hence 1e-8.
+    let (l, g, train) = long_uniform_train();
+    let car = train.car_dynamics();
+    let d = car.dofs;
+    let mut a_car = nalgebra::DMatrix::zeros(2 * d, 2 * d);
+    for i in 0..d {
+        a_car[(i, d + i)] = 1.0;
+        for j in 0..d {
+            a_car[(d + i, j)] = -car.minv_k[i * d + j];
+            a_car[(d + i, d + j)] = -car.minv_c[i * d + j];
+        }
+    }
+    let slowest = a_car
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let sys = System::new(Guideway::Beam(g), Vehicle::MaglevTrain(train));
+    let a = Analysis::default().with_coupling(Coupling::Uncoupled);
+    for r in [0.7, 1.2] {
+        let v = 5.0 * l / r;
+        let st = steady_state(&sys, v, &a).unwrap();
+        let expect = (slowest * l / v).exp();
+        assert!(!st.contraction_factor_is_upper_bound, "r {r}");
+        assert!(
+            rel(st.contraction_factor, expect) < 1e-8,
+            "r {r}: ρ {} against {expect}",
+            st.contraction_factor
+        );
+    }
 }

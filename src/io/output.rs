@@ -213,6 +213,9 @@ pub struct CaseSummary {
     pub span_midspan_deflection_max_m: Option<Vec<f64>>,
     /// Steady state: spectral radius of the unit-to-unit map.
     pub contraction_factor: Option<f64>,
+    /// Steady state: true where `contraction_factor` is an upper bound of the radius
+    /// (Gelfand's), not the radius itself.
+    pub contraction_factor_is_upper_bound: Option<bool>,
     /// Steady state: units from rest until the entry state is within 1e-4 of the steady one.
     pub units_to_settle: Option<usize>,
     /// Time steps per unit crossing.
@@ -335,6 +338,7 @@ pub fn summary(study: &Study, results: &[CaseResult]) -> Summary {
                 .filter(|_| g.is_flexible())
                 .map(|p| p.span_midspan_deflection_max_m.clone()),
             contraction_factor: r.contraction_factor,
+            contraction_factor_is_upper_bound: r.contraction_factor_is_upper_bound,
             units_to_settle: r.units_to_settle,
             steps_per_unit: r.steps_per_unit,
             time_step_s: r.time_step_s,

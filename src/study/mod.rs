@@ -110,6 +110,8 @@ pub struct CaseResult {
     pub peak_units: Option<PeakUnits>,
     /// Steady state: the unit map's spectral radius.
     pub contraction_factor: Option<f64>,
+    /// Steady state: whether `contraction_factor` is only an upper bound of the radius.
+    pub contraction_factor_is_upper_bound: Option<bool>,
     /// Steady state: units from rest until the entry state is within 1e-4 of the steady one.
     pub units_to_settle: Option<usize>,
     /// From rest: peaks on every unit.
@@ -153,6 +155,7 @@ impl CaseResult {
             spectral_route: None,
             peak_units: None,
             contraction_factor: None,
+            contraction_factor_is_upper_bound: None,
             units_to_settle: None,
             per_unit: None,
             steps_per_unit: 0,
@@ -236,6 +239,8 @@ impl Study {
                 self.keep_signals(&mut out, s.record);
                 out.peaks = Some(s.peaks);
                 out.contraction_factor = has_map.then_some(s.contraction_factor);
+                out.contraction_factor_is_upper_bound =
+                    has_map.then_some(s.contraction_factor_is_upper_bound);
                 out.units_to_settle = has_map.then_some(s.units_to_settle);
                 out.steps_per_unit = s.steps_per_unit;
                 out.time_step_s = s.time_step_s;

@@ -21,8 +21,13 @@ pub struct SteadyState {
     /// Vehicle state on entering every unit (before any profile step at the joint).
     pub entry_state: Vec<f64>,
     /// Spectral radius of the unit-to-unit map: the factor by which a disturbance of the
-    /// entry state shrinks per unit crossed.
+    /// entry state shrinks per unit crossed (an upper bound where
+    /// `contraction_factor_is_upper_bound`).
     pub contraction_factor: f64,
+    /// True where no eigenvalue solver settled on the unit map and `contraction_factor` is
+    /// Gelfand's upper bound ‖A^512‖^(1/512) instead of ρ(A) itself.
+    #[serde(default)]
+    pub contraction_factor_is_upper_bound: bool,
     /// Units a vehicle entering the first unit in static equilibrium needs before its entry
     /// state is within 1e-4 of the steady one (displacements in y_m, velocities in y_m ω_1).
     pub units_to_settle: usize,
@@ -75,7 +80,8 @@ pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Res
     Ok(SteadyState {
         peaks: s.peaks,
         entry_state: z_star.iter().copied().collect(),
-        contraction_factor: rho,
+        contraction_factor: rho.value,
+        contraction_factor_is_upper_bound: rho.upper_bound,
         units_to_settle,
         steps_per_unit: cr.steps,
         time_step_s: cr.dt_s,
@@ -84,11 +90,29 @@ pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Res
     })
 }
 
+/// The unit map's spectral radius ρ(A), or an upper bound of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Radius {
+    /// ρ(A), or the bound.
+    pub value: f64,
+    /// True where `value` is Gelfand's upper bound, not ρ(A) from eigenvalues.
+    pub upper_bound: bool,
+}
+
+impl Radius {
+    fn exact(value: f64) -> Self {
+        Radius {
+            value,
+            upper_bound: false,
+        }
+    }
+}
+
 /// The fixed point z* = (I − A)⁻¹ b of the unit map and its spectral radius ρ(A); no steady
 /// state when ρ ≥ 1.
-fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVector<f64>, f64)> {
+fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVector<f64>, Radius)> {
     if nz == 0 {
-        return Ok((DVector::zeros(0), 0.0));
+        return Ok((DVector::zeros(0), Radius::exact(0.0)));
     }
     let b = DVector::from_fn(nz, |i, _| rec.exit_vehicle[0][i]);
     solve_unit_map(a, &b)
@@ -96,14 +120,17 @@ fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVec
 
 /// z* = (I − A)⁻¹ b and ρ(A) (`spectral_radius`) for any unit map; no steady state when
 /// ρ ≥ 1.
-pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVector<f64>, f64)> {
+pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVector<f64>, Radius)> {
     let n = b.len();
-    let rho = spectral_radius(a);
+    let radius = spectral_radius(a);
+    let rho = radius.value;
     if !rho.is_finite() {
         return Err(Error::Numerical(
             "the unit-to-unit map is not finite".into(),
         ));
     }
+    // An upper bound ≥ 1 does not show that no steady state exists, but nor does it show one
+    // does; no solver here can tell, so it is refused the same way.
     if rho >= 1.0 - 1e-9 {
         return Err(Error::NoSteadyState {
             spectral_radius: rho,
@@ -114,22 +141,34 @@ pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVec
         .lu()
         .solve(b)
         .ok_or_else(|| Error::Numerical("I − A is singular".into()))?;
-    Ok((z, rho))
+    Ok((z, radius))
 }
 
-/// ρ(A) from the real Schur form. Where the QR iteration does not settle within its budget
-/// (a maglev train's shift of the units under it is nilpotent, which it can stall on),
-/// Gelfand's ‖A^k‖^(1/k) at k = 2^9 by repeated squaring: an upper bound, within a factor
-/// cond^(1/512) of ρ.
-fn spectral_radius(a: &DMatrix<f64>) -> f64 {
+/// ρ(A) from the real Schur form. Where nalgebra's QR iteration does not settle within its
+/// budget (a maglev train's shift of the units under it is nilpotent, which it can stall on),
+/// from faer's eigenvalues (its multishift QR with aggressive early deflation); where neither
+/// settles, Gelfand's ‖A^k‖^(1/k) at k = 2^9 by repeated squaring, marked as an upper bound
+/// (within a factor cond^(1/512) of ρ).
+fn spectral_radius(a: &DMatrix<f64>) -> Radius {
     let n = a.nrows();
+    let largest = |e: &mut dyn Iterator<Item = f64>| e.fold(0.0, f64::max);
     if let Some(s) = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100 * n.max(1)) {
-        return s
-            .complex_eigenvalues()
-            .iter()
-            .map(|e| e.norm())
-            .fold(0.0, f64::max);
+        return Radius::exact(largest(
+            &mut s.complex_eigenvalues().iter().map(|e| e.norm()),
+        ));
     }
+    let f = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    if let Ok(e) = f.eigenvalues() {
+        return Radius::exact(largest(&mut e.iter().map(|z| z.norm())));
+    }
+    Radius {
+        value: gelfand_bound(a),
+        upper_bound: true,
+    }
+}
+
+/// ‖A^512‖^(1/512) (Frobenius), by nine squarings each rescaled to norm 1: ≥ ρ(A).
+fn gelfand_bound(a: &DMatrix<f64>) -> f64 {
     let mut m = a.clone();
     let mut log_norm = 0.0;
     for j in 0..10 {
@@ -164,4 +203,44 @@ fn units_to_settle(system: &System, a: &DMatrix<f64>, z_star: &DVector<f64>, nz:
         k += 1;
     }
     k
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rotation scaled by r (eigenvalues r e^{±iθ}) beside a nilpotent shift of size s.
+    fn rotation_beside_shift(r: f64, theta: f64, s: usize) -> DMatrix<f64> {
+        let mut a = DMatrix::zeros(2 + s, 2 + s);
+        let (c, si) = (r * theta.cos(), r * theta.sin());
+        a[(0, 0)] = c;
+        a[(0, 1)] = -si;
+        a[(1, 0)] = si;
+        a[(1, 1)] = c;
+        for i in 1..s {
+            a[(2 + i, 2 + i - 1)] = 1.0;
+        }
+        a
+    }
+
+    #[test]
+    fn the_radius_of_a_rotation_beside_a_nilpotent_shift_is_the_rotations_from_eigenvalues() {
+        // The shape of a train's unit map: contracting vehicle dynamics beside the shift of the
+        // units under the train, which has only zero eigenvalues.
+        for s in [0, 3, 12] {
+            let r = spectral_radius(&rotation_beside_shift(0.6, 0.7, s));
+            assert!(!r.upper_bound, "shift {s}");
+            assert!((r.value - 0.6).abs() < 1e-9, "shift {s}: {}", r.value);
+        }
+    }
+
+    #[test]
+    fn gelfands_bound_is_above_the_radius_of_a_non_normal_map_and_close_to_it() {
+        // ρ = 0.5 and a coupling 200 times the diagonal: A^k's corner is 500 (0.5^k − 0.3^k),
+        // so ‖A^512‖^(1/512) = 0.5 · 500^(1/512) ≈ 0.5 · 1.012.
+        let a = DMatrix::from_row_slice(2, 2, &[0.5, 100.0, 0.0, 0.3]);
+        let b = gelfand_bound(&a);
+        assert!((0.5..0.5 * 1.03).contains(&b), "{b}");
+        assert_eq!(gelfand_bound(&DMatrix::zeros(3, 3)), 0.0);
+    }
 }

@@ -92,6 +92,7 @@ pub fn train_passage(
         peaks,
         entry_state: Vec::new(),
         contraction_factor: 0.0,
+        contraction_factor_is_upper_bound: false,
         units_to_settle: 0,
         steps_per_unit: (steps as f64 * unit / travel).round() as usize,
         time_step_s: dt,

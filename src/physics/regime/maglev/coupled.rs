@@ -61,6 +61,17 @@ pub(super) struct Shapes {
     scratch: Vec<f64>,
 }
 
+impl Shapes {
+    /// Takes every magnet off the slots from `slots` on: those are rigid ground (the approach
+    /// of a run from rest), neither deflected by the magnets nor felt by them.
+    pub(super) fn keep_slots_below(&mut self, slots: usize) {
+        for on in &mut self.on {
+            on.1 = on.1.min(slots);
+            on.0 = on.0.min(on.1);
+        }
+    }
+}
+
 /// What the right-hand side also returns for recording: each frame's ū, ū̇ and force.
 #[derive(Default)]
 pub(super) struct FrameOutputs {
@@ -293,17 +304,10 @@ impl<'a> Coupled<'a> {
         rec: Option<&mut FrameOutputs>,
     ) {
         let m = forcing.len();
-        let (nd, ng) = (self.nd() * m, self.ng() * m);
-        let (y, rest) = x.split_at(nd);
-        let (yd, rest) = rest.split_at(nd);
-        let (q, qd) = rest.split_at(ng);
-        let (dy, drest) = dx.split_at_mut(nd);
-        let (dyd, drest) = drest.split_at_mut(nd);
-        let (dq, dqd) = drest.split_at_mut(ng);
-        dy.copy_from_slice(yd);
-        // q̇ and the modes' own −2ζω q̇ − ω² q are L's.
-        dq.fill(0.0);
-        dqd.fill(0.0);
+        if m == 1 {
+            return self.rhs_one(sh, x, forcing[0], dx, rec);
+        }
+        let ([y, yd, q, qd], dyd, dqd) = self.split(x, dx, m);
         self.car_terms(y, yd, dyd, m);
         work.resize(m);
         let mut rec = rec;
@@ -325,6 +329,91 @@ impl<'a> Coupled<'a> {
                 r.u[f] = w.u[0];
                 r.ud[f] = w.ud[0];
                 r.force[f] = forcing[0] * self.weights_n[f] + w.dynamic[0];
+            }
+        }
+    }
+
+    /// The state's parts [y, ẏ, q, q̇] for m columns, and the derivative's ÿ and q̈ parts
+    /// once its ẏ part is set (dy = ẏ) and its q̇ and q̈ parts cleared: q̇ and the modes' own
+    /// −2ζω q̇ − ω² q are L's.
+    #[allow(clippy::type_complexity)]
+    fn split<'x>(
+        &self,
+        x: &'x [f64],
+        dx: &'x mut [f64],
+        m: usize,
+    ) -> ([&'x [f64]; 4], &'x mut [f64], &'x mut [f64]) {
+        let (nd, ng) = (self.nd() * m, self.ng() * m);
+        let (y, rest) = x.split_at(nd);
+        let (yd, rest) = rest.split_at(nd);
+        let (q, qd) = rest.split_at(ng);
+        let (dy, drest) = dx.split_at_mut(nd);
+        let (dyd, drest) = drest.split_at_mut(nd);
+        let (dq, dqd) = drest.split_at_mut(ng);
+        dy.copy_from_slice(yd);
+        dq.fill(0.0);
+        dqd.fill(0.0);
+        ([y, yd, q, qd], dyd, dqd)
+    }
+
+    /// `rhs` for one column (the recorded runs and the approach from rest), by the same
+    /// arithmetic in the same order, so bit for bit the same, without the columns' loops and
+    /// slices, which cost more than the sums at m = 1.
+    fn rhs_one(
+        &self,
+        sh: &Shapes,
+        x: &[f64],
+        forcing: f64,
+        dx: &mut [f64],
+        rec: Option<&mut FrameOutputs>,
+    ) {
+        let (ng, n) = (self.ng(), self.n);
+        let ([y, yd, q, qd], dyd, dqd) = self.split(x, dx, 1);
+        let d = self.car.dofs;
+        for ((dyd, y), yd) in dyd
+            .chunks_exact_mut(d)
+            .zip(y.chunks_exact(d))
+            .zip(yd.chunks_exact(d))
+        {
+            for (a, r) in dyd.iter_mut().enumerate() {
+                let (kr, cr) = (
+                    &self.car.minv_k[a * d..][..d],
+                    &self.car.minv_c[a * d..][..d],
+                );
+                let mut acc = 0.0;
+                for b in 0..d {
+                    let (k, damp) = (kr[b], cr[b]);
+                    if k == 0.0 && damp == 0.0 {
+                        continue;
+                    }
+                    acc -= k * y[b] + damp * yd[b];
+                }
+                *r = acc;
+            }
+        }
+        let mut rec = rec;
+        for f in 0..self.frames() {
+            let (j0, j1) = sh.on[f];
+            let (lo, hi) = (f * ng + j0 * n, f * ng + j1 * n);
+            let (pm, pr) = (&sh.mean[lo..hi], &sh.rate[lo..hi]);
+            let (qs, qds) = (&q[j0 * n..j1 * n], &qd[j0 * n..j1 * n]);
+            let (mut u, mut ud) = (0.0, 0.0);
+            for (((&p, &r), &a), &b) in pm.iter().zip(pr).zip(qs).zip(qds) {
+                u += p * a;
+                ud += p * b + self.v * r * a;
+            }
+            let dof = self.frame_dof(f);
+            let input = -self.kp * u - self.cp * ud;
+            let dynamic = input - self.kp * y[dof] - self.cp * yd[dof];
+            let force = forcing * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
+            dyd[dof] += input / self.frame_mass_kg;
+            for (dst, &p) in dqd[j0 * n..j1 * n].iter_mut().zip(pm) {
+                *dst += force * p;
+            }
+            if let Some(r) = rec.as_deref_mut() {
+                r.u[f] = u;
+                r.ud[f] = ud;
+                r.force[f] = forcing * self.weights_n[f] + dynamic;
             }
         }
     }
@@ -453,6 +542,8 @@ pub(super) struct Lawson4 {
     pub(super) sh: [Shapes; 3],
     pub(super) work: Work,
     tape: Tape,
+    /// The slots from this one on are rigid ground (`Shapes::keep_slots_below`).
+    rigid_from: usize,
 }
 
 /// The shapes each step takes at its middle and end, kept from one pass over a grid for the
@@ -483,7 +574,14 @@ impl Lawson4 {
             sh: [cp.shapes(), cp.shapes(), cp.shapes()],
             work: Work::default(),
             tape: Tape::Off,
+            rigid_from: usize::MAX,
         }
+    }
+
+    /// The steps that follow take the slots from `slots` on as rigid ground (None: none is).
+    /// The start shapes in `sh[0]` are the caller's to limit alike.
+    pub(super) fn rigid_from(&mut self, slots: Option<usize>) {
+        self.rigid_from = slots.unwrap_or(usize::MAX);
     }
 
     /// Keeps the shapes of the steps that follow, for `replay`.
@@ -526,21 +624,36 @@ impl Lawson4 {
                 }
             }
         }
+        if self.rigid_from != usize::MAX {
+            mid.keep_slots_below(self.rigid_from);
+            end.keep_slots_below(self.rigid_from);
+        }
     }
 
     /// x ← E(h/2) x for m columns component-major: every slot's modes carried freely over
     /// half a step.
     fn carry(cp: &Coupled<'_>, half: &[[f64; 4]], x: &mut [f64], m: usize) {
         let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
+        if n == 0 {
+            return;
+        }
         let (q, qd) = x[v0..].split_at_mut(ng);
-        for (i, (a, b)) in q
-            .chunks_exact_mut(m)
-            .zip(qd.chunks_exact_mut(m))
-            .enumerate()
-        {
-            let p = &half[i % n];
-            for (a, b) in a.iter_mut().zip(b) {
-                (*a, *b) = (p[0] * *a + p[1] * *b, p[2] * *a + p[3] * *b);
+        // Slot by slot, mode by mode: component s·n + k takes mode k's propagator.
+        for (qs, qds) in q.chunks_exact_mut(n * m).zip(qd.chunks_exact_mut(n * m)) {
+            if m == 1 {
+                for ((a, b), p) in qs.iter_mut().zip(qds.iter_mut()).zip(half) {
+                    (*a, *b) = (p[0] * *a + p[1] * *b, p[2] * *a + p[3] * *b);
+                }
+                continue;
+            }
+            for ((a, b), p) in qs
+                .chunks_exact_mut(m)
+                .zip(qds.chunks_exact_mut(m))
+                .zip(half)
+            {
+                for (a, b) in a.iter_mut().zip(b) {
+                    (*a, *b) = (p[0] * *a + p[1] * *b, p[2] * *a + p[3] * *b);
+                }
             }
         }
     }

@@ -99,7 +99,8 @@ pub fn maglev_steady(
     }
     let b = DVector::from_vec(exit(0));
     let (z, rho) = super::steady::solve_unit_map(&a, &b)?;
-    let units_to_settle = units_to_settle(&cp, system, &a, &z);
+    let start = entry_from_rest(&cp, &mut rk, dt, steps);
+    let units_to_settle = cp.slots - 1 + units_to_settle(&cp, system, &a, &z, start);
 
     // The steady period itself, recorded.
     let mut x = vec![0.0; d];
@@ -114,7 +115,8 @@ pub fn maglev_steady(
     Ok(SteadyState {
         peaks: s.peaks,
         entry_state: z.iter().copied().collect(),
-        contraction_factor: rho,
+        contraction_factor: rho.value,
+        contraction_factor_is_upper_bound: rho.upper_bound,
         units_to_settle,
         steps_per_unit: steps,
         time_step_s: dt,
@@ -240,10 +242,45 @@ fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
     e
 }
 
-/// Units from static equilibrium on rigid ground (entry state 0) until the entry state is
-/// within 1e-4 of z*, each component scaled: vehicle displacements by y_m, velocities by
-/// y_m ω_1; a mode's q by y_m/ψ_max (y_m √M_n) and q̇ by that times ω_1.
-fn units_to_settle(cp: &Coupled<'_>, system: &System, a: &DMatrix<f64>, z: &DVector<f64>) -> usize {
+/// The entry state on reaching unit m − 1 from rest: the train approaches on rigid ground in
+/// static equilibrium and its front reaches unit 0 at t = 0 (as `maglev_from_rest`). Unit m − 1
+/// is the first whose entry has the whole train on the line, so from there on the unit map
+/// holds; before, the train's rear is on rigid ground, which the map (flexible units at rest
+/// under it) does not describe. On unit k the slots beyond k are that rigid approach; one
+/// column is stepped over each of the m − 1 units on the map's grid, with its kept shapes.
+fn entry_from_rest(cp: &Coupled<'_>, rk: &mut Lawson4, dt: f64, steps: usize) -> Vec<f64> {
+    let mut x = vec![0.0; cp.dim()];
+    // A train within one unit (a point frame) is on the line from its first entry: at rest.
+    let mut entry = vec![0.0; cp.entry_dim()];
+    for k in 0..cp.slots - 1 {
+        rk.rigid_from(Some(k + 1));
+        rk.replay();
+        cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+        rk.sh[0].keep_slots_below(k + 1);
+        for s in 0..steps {
+            rk.step(cp, s as f64 * dt, dt, &mut x, &[1.0]);
+        }
+        // The exit as the next entry: slot j becomes slot j + 1, and slot 0 a unit at rest.
+        entry = shift(cp, &x);
+        x.fill(0.0);
+        for (j, e) in entry.iter().enumerate() {
+            x[embed_index(cp, j)] = *e;
+        }
+    }
+    rk.rigid_from(None);
+    entry
+}
+
+/// Units from the entry state `start` until the entry state is within 1e-4 of z*, each
+/// component scaled: vehicle displacements by y_m, velocities by y_m ω_1; a mode's q by
+/// y_m/ψ_max (y_m √M_n) and q̇ by that times ω_1.
+fn units_to_settle(
+    cp: &Coupled<'_>,
+    system: &System,
+    a: &DMatrix<f64>,
+    z: &DVector<f64>,
+    start: Vec<f64>,
+) -> usize {
     let ym = system.reference_deflection_m().unwrap_or(1e-3);
     let w1 = system
         .guideway
@@ -266,7 +303,7 @@ fn units_to_settle(cp: &Coupled<'_>, system: &System, a: &DMatrix<f64>, z: &DVec
             }
         })
         .collect();
-    let mut e = -z.clone();
+    let mut e = DVector::from_vec(start) - z;
     let mut k = 0;
     while e
         .iter()
