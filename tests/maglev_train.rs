@@ -7,7 +7,6 @@ use maglev_design::io::problem::parse;
 use maglev_design::io::writer::to_toml;
 use maglev_design::physics::guideway::SpanChain;
 use maglev_design::physics::vehicle::MaglevTrain;
-use maglev_design::units::G_M_S2;
 use maglev_design::{
     Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, System, TwoStage, Vehicle,
     from_rest, kmh_to_m_s, steady_state,
@@ -176,15 +175,13 @@ fn against_force_train(
         )
 }
 
-/// problems/tr06_train_continuous.toml's chain: three continuous spans of 24.858 m of the
-/// concrete girder (36.8 kN/m, EI 2.4535e10 N·m²), six modes.
-fn shipped_chain() -> SpanChain {
-    SpanChain {
-        spans_m: vec![24.858; 3],
-        bending_stiffness_n_m2: vec![2.4535e10; 3],
-        mass_kg_per_m: vec![36.8e3 / G_M_S2; 3],
-        ..three_spans()
-    }
+/// problems/tr06_train_continuous.toml's guideway, read from the file: three continuous spans
+/// of 24.858 m of the concrete girder (36.8 kN/m, EI 2.4535e10 N·m²), six modes.
+fn shipped_chain() -> Guideway {
+    let text = std::fs::read_to_string("problems/tr06_train_continuous.toml").unwrap();
+    let problem = parse(&text, "tr06_train_continuous.toml", "x").unwrap();
+    assert!(matches!(problem.system.guideway, Guideway::Chain(_)));
+    problem.system.guideway
 }
 
 fn three_spans() -> SpanChain {
@@ -530,7 +527,7 @@ fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
         (Guideway::from(concrete(4, 0.02)), 400.0),
         (Guideway::from(three_spans()), 400.0),
         (Guideway::from(concrete(4, 0.02)), 475.0),
-        (Guideway::from(shipped_chain()), 475.0),
+        (shipped_chain(), 475.0),
     ] {
         let a = steady(g.clone(), train.clone(), kmh, &coarse);
         let b = steady(g, train.clone(), kmh, &fine(a.steps_per_unit));
@@ -557,6 +554,47 @@ fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
         assert!(
             gap < 1e-4 * b.deflection_max_m,
             "gap at {kmh} km/h: {gap} m"
+        );
+    }
+}
+
+#[test]
+fn at_the_slow_end_the_default_steps_error_is_rk4s_falling_as_the_fourth_power() {
+    // At 50 km/h on problems/tr06_train_continuous.toml's chain the default step is 1.8e-4 off
+    // a step four times finer on the frames' peak acceleration (0.030 m/s², small because the
+    // passage is slow: docs/performance.md §10), above the 1e-4 of 400 and 475 km/h. That it is
+    // RK4's truncation error, and nothing that does not shrink with the step (a joint limit,
+    // a corner, a peak read from the samples), shows in the order: with the steps doubled and
+    // doubled again, successive differences fall 16-fold. Observed order 4 ± 0.4: the ratio
+    // within 12 to 20. (The cabins' peak is 7e-6 off at the default, near where its samples'
+    // refinement contributes, and its differences do not fall by a steady ratio.)
+    let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
+    let at = |steps: Option<usize>| {
+        let a = Analysis::default().with_resolution(Resolution {
+            steps_per_unit: steps,
+            ..Resolution::default()
+        });
+        steady(shipped_chain(), train.clone(), 50.0, &a)
+    };
+    let s0 = at(None);
+    let runs = [
+        s0.clone(),
+        at(Some(2 * s0.steps_per_unit)),
+        at(Some(4 * s0.steps_per_unit)),
+    ];
+    let pick = |p: &Peaks| {
+        [
+            ("frame", p.primary_acc_max_m_s2.unwrap()),
+            ("force min", p.contact_force_min_n),
+            ("gap", p.primary_stroke_max_m.unwrap()),
+        ]
+    };
+    let [a, b, c] = runs.map(|r| pick(&r.peaks));
+    for ((what, x), ((_, y), (_, z))) in a.iter().zip(b.iter().zip(&c)) {
+        let ratio = (x - y).abs() / (y - z).abs();
+        assert!(
+            (12.0..20.0).contains(&ratio),
+            "{what}: {x}, {y}, {z}: differences fall {ratio}-fold"
         );
     }
 }

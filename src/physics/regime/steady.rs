@@ -129,8 +129,12 @@ pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVec
             "the unit-to-unit map is not finite".into(),
         ));
     }
-    // An upper bound ≥ 1 does not show that no steady state exists, but nor does it show one
-    // does; no solver here can tell, so it is refused the same way.
+    // An upper bound ≥ 1 shows neither that the map contracts nor that it does not.
+    if radius.upper_bound && rho >= 1.0 - 1e-9 {
+        return Err(Error::Numerical(format!(
+            "no eigenvalue solver settled on the unit-to-unit map, and Gelfand's upper bound              of its spectral radius, {rho:.6}, is not below 1, so no steady state can be              shown; run the case with regime = \"from-rest\" instead"
+        )));
+    }
     if rho >= 1.0 - 1e-9 {
         return Err(Error::NoSteadyState {
             spectral_radius: rho,
