@@ -155,15 +155,13 @@ pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVec
 /// (within a factor cond^(1/512) of ρ).
 fn spectral_radius(a: &DMatrix<f64>) -> Radius {
     let n = a.nrows();
-    let largest = |e: &mut dyn Iterator<Item = f64>| e.fold(0.0, f64::max);
     if let Some(s) = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100 * n.max(1)) {
-        return Radius::exact(largest(
-            &mut s.complex_eigenvalues().iter().map(|e| e.norm()),
-        ));
+        let e = s.complex_eigenvalues();
+        return Radius::exact(e.iter().map(|z| z.norm()).fold(0.0, f64::max));
     }
     let f = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
     if let Ok(e) = f.eigenvalues() {
-        return Radius::exact(largest(&mut e.iter().map(|z| z.norm())));
+        return Radius::exact(e.iter().map(|z| z.norm()).fold(0.0, f64::max));
     }
     Radius {
         value: gelfand_bound(a),
