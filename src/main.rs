@@ -139,7 +139,7 @@ fn run(file: &Path, out: Option<PathBuf>, json: bool, quiet: bool) -> Result<Ran
     };
     // The output folder is staged (and locked) from the start, so that a run killed while it
     // computes leaves a staging folder that the next run removes, and never a half report.
-    let io = |e: std::io::Error| Failure::Io(format!("{}: {e}", target.display()));
+    let io = |e: std::io::Error| Failure::Io(format!("writing {}: {e}", target.display()));
     let dir = OutputDir::create(&target).map_err(io)?;
     let run = pipeline::run(problem, Some(&target), &hooks).map_err(|e| match e {
         RunError::Input(e) => Failure::Input(e.to_string()),
@@ -318,7 +318,7 @@ fn paper(target: PathBuf) -> Result<(), Failure> {
         maglev_design::paper::compute().map_err(|e| Failure::Numerical(e.to_string()))?;
     let (files, html) =
         maglev_design::paper::render(&computed).map_err(|e| Failure::Numerical(e.to_string()))?;
-    let io = |e: std::io::Error| Failure::Io(format!("{}: {e}", target.display()));
+    let io = |e: std::io::Error| Failure::Io(format!("writing {}: {e}", target.display()));
     let dir = OutputDir::create(&target).map_err(io)?;
     for (name, svg) in &files {
         dir.write(name, svg.as_bytes()).map_err(io)?;
