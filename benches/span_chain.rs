@@ -31,7 +31,7 @@ fn ten_span_modes(c: &mut Criterion) {
     let f = ch.frequencies_hz().unwrap();
     assert!((f[0] / f1 - 1.0).abs() < 1e-6, "{} against {f1}", f[0]);
     c.bench_function("chain_modes_10_spans_40_elements", |b| {
-        b.iter(|| black_box(ch.modal_basis().unwrap()))
+        b.iter(|| black_box(ch.compute_modal_basis().unwrap()))
     });
 }
 

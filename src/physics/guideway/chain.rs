@@ -7,7 +7,8 @@
 //! `ModalBasis`: each mode is the Hermite interpolation of its mass-normalised eigenvector,
 //! so ∫ m ψ_m ψ_n dx = δ_mn holds exactly for the interpolated shapes.
 
-use std::sync::Arc;
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +26,15 @@ pub const MAX_ELEMENTS_PER_SPAN: usize = 200;
 pub const ELEMENTS_PER_HALF_WAVE: usize = 6;
 /// The fewest elements a span gets from the rule.
 pub const MIN_ELEMENTS_PER_SPAN: usize = 8;
+/// How many chains' modal bases are remembered (`SpanChain::modal_basis`).
+const REMEMBERED_BASES: usize = 8;
+
+/// The chains whose modal bases were computed last, newest at the back. One run asks for
+/// one chain's modes from several places (the regime, the derived values, the report), and
+/// a sweep at every speed; on the shipped 3-span chain each eigenproblem was 15 % of a run
+/// at one speed (docs/performance.md §10). A basis is a function of the chain's fields alone,
+/// so one remembered for an equal chain is the one that would be computed, bit for bit.
+static REMEMBERED: Mutex<VecDeque<(SpanChain, ModalBasis)>> = Mutex::new(VecDeque::new());
 
 /// A chain of spans: the unit that repeats along the line.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -168,8 +178,31 @@ impl SpanChain {
             .collect())
     }
 
-    /// The mass-normalised modal basis: the lowest `modes` FE modes.
+    /// The mass-normalised modal basis: the lowest `modes` FE modes (remembered for the
+    /// last few chains asked for: `REMEMBERED`).
     pub fn modal_basis(&self) -> Result<ModalBasis> {
+        // A poisoned lock only means a thread panicked while holding it; the list itself is
+        // whole at every instant it can be seen (one push or pop at a time).
+        let remembered = |list: &Mutex<VecDeque<(SpanChain, ModalBasis)>>| {
+            let list = list.lock().unwrap_or_else(|e| e.into_inner());
+            list.iter().find(|(c, _)| c == self).map(|(_, b)| b.clone())
+        };
+        if let Some(basis) = remembered(&REMEMBERED) {
+            return Ok(basis);
+        }
+        let basis = self.compute_modal_basis()?;
+        let mut list = REMEMBERED.lock().unwrap_or_else(|e| e.into_inner());
+        if !list.iter().any(|(c, _)| c == self) {
+            if list.len() == REMEMBERED_BASES {
+                list.pop_front();
+            }
+            list.push_back((self.clone(), basis.clone()));
+        }
+        Ok(basis)
+    }
+
+    /// `modal_basis` computed afresh, never remembered (what the modes' benchmark times).
+    pub fn compute_modal_basis(&self) -> Result<ModalBasis> {
         let model = self.model()?;
         if self.modes > model.dofs {
             return Err(invalid(
@@ -373,4 +406,58 @@ fn integrated_basis(t: f64, h: f64) -> [f64; 4] {
         t3 - 0.5 * t4,
         h * (0.25 * t4 - t3 / 3.0),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain() -> SpanChain {
+        SpanChain {
+            spans_m: vec![24.858, 24.858, 31.0],
+            continuous: true,
+            bearing_stiffness_n_per_m: None,
+            bending_stiffness_n_m2: vec![2.4535e10; 3],
+            mass_kg_per_m: vec![3751.0; 3],
+            damping_ratio: 0.02,
+            modes: 6,
+            elements_per_span: 0,
+        }
+    }
+
+    #[test]
+    fn a_remembered_basis_is_the_computed_one_and_a_changed_chain_gets_its_own() {
+        let ch = chain();
+        let first = ch.modal_basis().unwrap();
+        assert_eq!(first, ch.compute_modal_basis().unwrap());
+        assert_eq!(ch.modal_basis().unwrap(), first, "asked again");
+        // A field changed after the first basis was remembered: its own modes, not those.
+        let mut stiffer = ch.clone();
+        stiffer.bending_stiffness_n_m2[2] *= 2.0;
+        let other = stiffer.modal_basis().unwrap();
+        assert_eq!(other, stiffer.compute_modal_basis().unwrap());
+        assert!(other.modes[0].omega_rad_s > first.modes[0].omega_rad_s * 1.01);
+        // More chains than are remembered: each still gets its own (the oldest is forgotten
+        // and computed again).
+        for k in 0..=REMEMBERED_BASES {
+            let mut c = ch.clone();
+            c.mass_kg_per_m[0] += k as f64;
+            assert_eq!(c.modal_basis().unwrap(), c.compute_modal_basis().unwrap());
+        }
+        assert_eq!(ch.modal_basis().unwrap(), first);
+        // An error is not remembered: asked again, the same error.
+        let too_many = SpanChain {
+            modes: 10_000,
+            ..ch
+        };
+        for _ in 0..2 {
+            assert!(
+                too_many
+                    .modal_basis()
+                    .unwrap_err()
+                    .to_string()
+                    .contains("modes")
+            );
+        }
+    }
 }

@@ -123,29 +123,38 @@ fn fixed_point(a: &DMatrix<f64>, rec: &ColumnRecords, nz: usize) -> Result<(DVec
 pub(super) fn solve_unit_map(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<(DVector<f64>, Radius)> {
     let n = b.len();
     let radius = spectral_radius(a);
-    let rho = radius.value;
-    if !rho.is_finite() {
-        return Err(Error::Numerical(
-            "the unit-to-unit map is not finite".into(),
-        ));
-    }
-    // An upper bound ≥ 1 shows neither that the map contracts nor that it does not.
-    if radius.upper_bound && rho >= 1.0 - 1e-9 {
-        return Err(Error::Numerical(format!(
-            "no eigenvalue solver settled on the unit-to-unit map, and Gelfand's upper bound              of its spectral radius, {rho:.6}, is not below 1, so no steady state can be              shown; run the case with regime = \"from-rest\" instead"
-        )));
-    }
-    if rho >= 1.0 - 1e-9 {
-        return Err(Error::NoSteadyState {
-            spectral_radius: rho,
-        });
-    }
+    require_contraction(radius)?;
     let i_minus_a = DMatrix::identity(n, n) - a;
     let z = i_minus_a
         .lu()
         .solve(b)
         .ok_or_else(|| Error::Numerical("I − A is singular".into()))?;
     Ok((z, radius))
+}
+
+/// No steady state unless ρ < 1 is shown: an error where ρ ≥ 1, or where only an upper bound
+/// is known and it is not below 1 (it shows neither that the map contracts nor that it does
+/// not).
+fn require_contraction(radius: Radius) -> Result<()> {
+    let rho = radius.value;
+    if !rho.is_finite() {
+        return Err(Error::Numerical(
+            "the unit-to-unit map is not finite".into(),
+        ));
+    }
+    if rho < 1.0 - 1e-9 {
+        return Ok(());
+    }
+    if radius.upper_bound {
+        return Err(Error::Numerical(format!(
+            "no eigenvalue solver settled on the unit-to-unit map, and Gelfand's upper bound of \
+             its spectral radius, {rho:.6}, is not below 1, so no steady state can be shown; run \
+             the case with regime = \"from-rest\" instead"
+        )));
+    }
+    Err(Error::NoSteadyState {
+        spectral_radius: rho,
+    })
 }
 
 /// ρ(A) from the real Schur form. Where nalgebra's QR iteration does not settle within its
@@ -234,6 +243,31 @@ mod tests {
             assert!(!r.upper_bound, "shift {s}");
             assert!((r.value - 0.6).abs() < 1e-9, "shift {s}: {}", r.value);
         }
+    }
+
+    #[test]
+    fn only_a_shown_contraction_gives_a_steady_state_and_a_bound_is_not_called_a_radius() {
+        let at = |value, upper_bound| require_contraction(Radius { value, upper_bound });
+        assert!(at(0.73, false).is_ok());
+        assert!(
+            at(0.73, true).is_ok(),
+            "a bound below 1 shows the contraction"
+        );
+        // ρ ≥ 1 from eigenvalues: no steady state, with the radius.
+        match at(1.02, false) {
+            Err(Error::NoSteadyState { spectral_radius }) => assert_eq!(spectral_radius, 1.02),
+            other => panic!("{other:?}"),
+        }
+        // A bound ≥ 1 shows nothing: the error says it is a bound and what to do instead.
+        match at(1.02, true) {
+            Err(Error::Numerical(m)) => {
+                assert!(m.contains("upper bound") && m.contains("1.020000"), "{m}");
+                assert!(m.contains("regime = \"from-rest\""), "{m}");
+                assert!(!m.contains("  "), "one space between words: {m}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(at(f64::NAN, false), Err(Error::Numerical(_))));
     }
 
     #[test]

@@ -139,13 +139,14 @@ fn corners_in_step(
     let (nd, nf, eps) = (cp.nd(), cp.frames(), cp.joint_eps_m());
     let (t, h) = (k as f64 * dt, dt);
     cp.corners_between(cp.v * t, cp.v * (t + h), &mut c.at);
+    // `rhs` sets every component of dx.
+    let mut dx = vec![0.0; x.len()];
     for &(s, frame) in &c.at {
         let tc = (s / cp.v).clamp(t, t + h);
         c.x.clear();
         c.x.extend_from_slice(x);
         cp.shapes_at(cp.v * t + eps, &mut c.rk.sh[0]);
         c.rk.step(cp, t, tc - t, &mut c.x, &[1.0]);
-        let mut dx = vec![0.0; x.len()];
         let sides = [s - eps, s + eps].map(|at| {
             let mut out = FrameOutputs {
                 u: vec![0.0; nf],
