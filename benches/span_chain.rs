@@ -12,14 +12,8 @@ use maglev_design::*;
 
 fn chain(spans: usize, elements: usize, modes: usize) -> SpanChain {
     SpanChain {
-        spans_m: vec![24.768; spans],
-        continuous: true,
-        bearing_stiffness_n_per_m: None,
-        bending_stiffness_n_m2: vec![2.45e10; spans],
-        mass_kg_per_m: vec![3750.0; spans],
-        damping_ratio: 0.02,
-        modes,
         elements_per_span: elements,
+        ..SpanChain::uniform(&vec![24.768; spans], true, 2.45e10, 3750.0, 0.02, modes)
     }
 }
 

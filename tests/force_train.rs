@@ -169,16 +169,7 @@ fn a_spread_train_on_a_chain_deflects_less_than_its_point_loads() {
     // The same two forces as points and spread over 24 m, on three continuous spans: the
     // spread train's every midspan peak is below the point train's (a spread load's modal
     // factors are all below 1), and at 2 m/s (v/v_c ≈ 0.01) both are the static envelope (within 1 %).
-    let chain = SpanChain {
-        spans_m: vec![24.768, 24.768, 31.0],
-        continuous: true,
-        bearing_stiffness_n_per_m: None,
-        bending_stiffness_n_m2: vec![2.45e10; 3],
-        mass_kg_per_m: vec![3750.0; 3],
-        damping_ratio: 0.02,
-        modes: 12,
-        elements_per_span: 0,
-    };
+    let chain = SpanChain::uniform(&[24.768, 24.768, 31.0], true, 2.45e10, 3750.0, 0.02, 12);
     let point = train(&[3.0e5, 3.0e5], &[0.0, 25.5], 0.0);
     let spread = train(&[3.0e5, 3.0e5], &[0.0, 25.5], 24.0);
     let v = 400.0 / 3.6;

@@ -185,16 +185,7 @@ fn shipped_chain() -> Guideway {
 }
 
 fn three_spans() -> SpanChain {
-    SpanChain {
-        spans_m: vec![24.768, 24.768, 31.0],
-        continuous: true,
-        bearing_stiffness_n_per_m: None,
-        bending_stiffness_n_m2: vec![2.45e10; 3],
-        mass_kg_per_m: vec![3750.0; 3],
-        damping_ratio: 0.02,
-        modes: 6,
-        elements_per_span: 0,
-    }
+    SpanChain::uniform(&[24.768, 24.768, 31.0], true, 2.45e10, 3750.0, 0.02, 6)
 }
 
 #[test]

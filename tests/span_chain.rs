@@ -14,14 +14,8 @@ const M: f64 = 4000.0;
 
 fn chain(spans: &[f64], continuous: bool, elements: usize, modes: usize) -> SpanChain {
     SpanChain {
-        spans_m: spans.to_vec(),
-        continuous,
-        bearing_stiffness_n_per_m: None,
-        bending_stiffness_n_m2: vec![EI; spans.len()],
-        mass_kg_per_m: vec![M; spans.len()],
-        damping_ratio: 0.02,
-        modes,
         elements_per_span: elements,
+        ..SpanChain::uniform(spans, continuous, EI, M, 0.02, modes)
     }
 }
 

@@ -58,6 +58,29 @@ pub struct SpanChain {
 }
 
 impl SpanChain {
+    /// Spans of one section (one EI and one m for all) on rigid bearings, continuous over the
+    /// inner supports or simply supported span by span, their elements by the convergence
+    /// rule.
+    pub fn uniform(
+        spans_m: &[f64],
+        continuous: bool,
+        bending_stiffness_n_m2: f64,
+        mass_kg_per_m: f64,
+        damping_ratio: f64,
+        modes: usize,
+    ) -> SpanChain {
+        SpanChain {
+            spans_m: spans_m.to_vec(),
+            continuous,
+            bearing_stiffness_n_per_m: None,
+            bending_stiffness_n_m2: vec![bending_stiffness_n_m2; spans_m.len()],
+            mass_kg_per_m: vec![mass_kg_per_m; spans_m.len()],
+            damping_ratio,
+            modes,
+            elements_per_span: 0,
+        }
+    }
+
     /// Checks every field against its allowed range, naming the key.
     pub fn validate(&self) -> Result<()> {
         let s = self.spans_m.len();
@@ -413,16 +436,7 @@ mod tests {
     use super::*;
 
     fn chain() -> SpanChain {
-        SpanChain {
-            spans_m: vec![24.858, 24.858, 31.0],
-            continuous: true,
-            bearing_stiffness_n_per_m: None,
-            bending_stiffness_n_m2: vec![2.4535e10; 3],
-            mass_kg_per_m: vec![3751.0; 3],
-            damping_ratio: 0.02,
-            modes: 6,
-            elements_per_span: 0,
-        }
+        SpanChain::uniform(&[24.858, 24.858, 31.0], true, 2.4535e10, 3751.0, 0.02, 6)
     }
 
     #[test]

@@ -166,14 +166,8 @@ mod tests {
 
     fn ten_spans(elements: usize) -> FeModel {
         SpanChain {
-            spans_m: vec![24.768; 10],
-            continuous: true,
-            bearing_stiffness_n_per_m: None,
-            bending_stiffness_n_m2: vec![2.45e10; 10],
-            mass_kg_per_m: vec![3750.0; 10],
-            damping_ratio: 0.02,
-            modes: 12,
             elements_per_span: elements,
+            ..SpanChain::uniform(&[24.768; 10], true, 2.45e10, 3750.0, 0.02, 12)
         }
         .model()
         .unwrap()

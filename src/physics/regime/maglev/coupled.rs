@@ -783,17 +783,9 @@ mod tests {
 
     /// A chain of the concrete girder's section (EI 2.45e10 N·m², 3750 kg/m), six modes.
     fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
-        let n = spans_m.len();
-        Guideway::from(SpanChain {
-            spans_m,
-            continuous,
-            bearing_stiffness_n_per_m: None,
-            bending_stiffness_n_m2: vec![2.45e10; n],
-            mass_kg_per_m: vec![3750.0; n],
-            damping_ratio: 0.02,
-            modes: 6,
-            elements_per_span: 0,
-        })
+        Guideway::from(SpanChain::uniform(
+            &spans_m, continuous, 2.45e10, 3750.0, 0.02, 6,
+        ))
     }
 
     #[test]
