@@ -231,7 +231,7 @@ mod tests {
     fn runs_into_one_folder_at_once_each_commit_a_whole_result() {
         // Before making a staging folder and taking its lock happened under the commit lock,
         // one run could find another's lock file made and not yet locked, take it for a dead
-        // run's and remove the folder: 7 to 12 of these 2400 runs failed so, in three tries.
+        // run's and remove the folder: 8 to 12 of these 2400 runs failed so, in three tries.
         let dir = scratch("concurrent");
         let target = dir.join("report");
         let runs: Vec<_> = (0..8)
