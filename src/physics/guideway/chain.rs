@@ -206,13 +206,16 @@ impl SpanChain {
     pub fn modal_basis(&self) -> Result<ModalBasis> {
         // A poisoned lock only means a thread panicked while holding it; the list itself is
         // whole at every instant it can be seen (one push or pop at a time).
-        let remembered = |list: &Mutex<VecDeque<(SpanChain, ModalBasis)>>| {
-            let list = list.lock().unwrap_or_else(|e| e.into_inner());
-            list.iter().find(|(c, _)| c == self).map(|(_, b)| b.clone())
-        };
-        if let Some(basis) = remembered(&REMEMBERED) {
+        let remembered = REMEMBERED
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .iter()
+            .find(|(c, _)| c == self)
+            .map(|(_, b)| b.clone());
+        if let Some(basis) = remembered {
             return Ok(basis);
         }
+        // Computed without the lock held: other threads' chains need not wait for this one.
         let basis = self.compute_modal_basis()?;
         let mut list = REMEMBERED.lock().unwrap_or_else(|e| e.into_inner());
         if !list.iter().any(|(c, _)| c == self) {
