@@ -13,6 +13,7 @@ use maglev_design::design::status::LimitVerdict;
 use maglev_design::io::design::{self, DesignSpec};
 use maglev_design::io::output::{OutputDir, coupling_name, derived};
 use maglev_design::io::problem::{ProblemError, ProblemFile};
+use maglev_design::physics::vehicle::Vehicle;
 use maglev_design::pipeline::{self, DesignProgress, Hooks, RunError};
 use maglev_design::report::html::num;
 use maglev_design::study::{Regime, Study};
@@ -396,7 +397,11 @@ fn print_study(file: &Path, study: &Study) {
         .iter()
         .map(|c| coupling_name(Some(*c)))
         .collect();
+    let maglev = matches!(study.system.vehicle, Vehicle::MaglevTrain(_));
     let regime = match study.regime {
+        Regime::Steady if maglev => "steady state: the fixed point of the unit map, the units \
+                                     still under the train carried in its state"
+            .to_string(),
         Regime::Steady if study.system.vehicle.is_train() => {
             "steady: the train's passage over one unit (each unit is at rest when the train \
              arrives, so every unit responds alike)"
@@ -420,8 +425,13 @@ fn print_study(file: &Path, study: &Study) {
             study.regime.realisations(&study.system)
         ),
     };
+    let integrator = if maglev {
+        "Lawson RK4, the modes exactly (max ρ·Δt".to_string()
+    } else {
+        format!("{:?} (max ω·Δt", study.resolution.integrator)
+    };
     println!(
-        "  analysis: {regime}; coupling {}; contact velocity {:?}; integrator {:?} (max ω·Δt {}); report at {:.1} km/h",
+        "  analysis: {regime}; coupling {}; contact velocity {:?}; integrator {integrator} {}); report at {:.1} km/h",
         if !study.system.vehicle.has_suspension() {
             "none (a force)".to_string()
         } else if !study.system.guideway.is_flexible() {
@@ -430,7 +440,6 @@ fn print_study(file: &Path, study: &Study) {
             couplings.join(" and ")
         },
         study.contact_velocity,
-        study.resolution.integrator,
         study.resolution.max_omega_dt,
         m_s_to_kmh(study.report_speed_m_s)
     );

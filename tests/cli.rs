@@ -272,6 +272,30 @@ fn bad_input_exits_2_and_names_the_key() {
         check_text("maglev-from-rest-ok", &from_rest).status.code(),
         Some(0)
     );
+    // The train over a sine (its spread magnets meet the profile's mean), given by r_l or by
+    // the report's k.
+    let sine = |rl: &str| {
+        maglev.replace(
+            "[analysis]",
+            &format!("[irregularity]\nkind = \"sine\"\ndepth_m = 0.002\n{rl}\n\n[analysis]"),
+        )
+    };
+    for (name, rl) in [
+        ("maglev-sine-ok", "length_ratio = 2.5"),
+        ("maglev-sine-k-ok", "wavenumber_k = 10.0"),
+    ] {
+        assert_eq!(check_text(name, &sine(rl)).status.code(), Some(0), "{name}");
+    }
+    let point_magnets = |t: String| t.replace("magnet_length_m = 6.192", "magnet_length_m = 0.0");
+    assert_eq!(
+        check_text(
+            "maglev-point-sine-ok",
+            &point_magnets(sine("length_ratio = 3.0"))
+        )
+        .status
+        .code(),
+        Some(0)
+    );
     let cases: Vec<(&str, String, &str)> = vec![
         (
             "missing",
@@ -696,6 +720,32 @@ fn bad_input_exits_2_and_names_the_key() {
             "maglev-from-rest-too-many-units",
             maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 51"),
             "analysis.units",
+        ),
+        (
+            "maglev-psd",
+            maglev.replace(
+                "[analysis]",
+                "[irregularity]\nkind = \"psd\"\nspectrum = \"german-low\"\n\n[analysis]",
+            ),
+            "irregularity.kind",
+        ),
+        (
+            "maglev-point-magnets-on-a-stepping-sine",
+            point_magnets(sine("length_ratio = 2.5")),
+            "irregularity.length_ratio",
+        ),
+        (
+            "maglev-integrator",
+            maglev.replace("regime = \"steady\"", "regime = \"steady\"\nintegrator = \"rk4\""),
+            "analysis.integrator",
+        ),
+        (
+            "maglev-report-contact-velocity",
+            maglev.replace(
+                "regime = \"steady\"",
+                "regime = \"steady\"\ncontact_velocity = \"report\"",
+            ),
+            "analysis.contact_velocity",
         ),
         (
             "maglev-no-cabin-inertia",

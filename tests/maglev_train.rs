@@ -5,6 +5,7 @@
 
 use maglev_design::io::problem::parse;
 use maglev_design::io::writer::to_toml;
+use maglev_design::physics::excitation::SineIrregularity;
 use maglev_design::physics::guideway::SpanChain;
 use maglev_design::physics::vehicle::MaglevTrain;
 use maglev_design::{
@@ -13,6 +14,7 @@ use maglev_design::{
 };
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The Emsland concrete beam (ANL-92/19 Table 1).
 fn concrete(modes: usize, zeta: f64) -> Beam {
@@ -493,6 +495,31 @@ fn from_rest_the_shipped_train_settles_to_its_steady_state() {
     assert!(first > 1e-2, "first unit: {first}");
 }
 
+/// The default step's peaks `a` against a four times finer step's `b`: every peak within
+/// 1e-4, the gap (the difference of the frame's motion and the guideway's, ten times smaller
+/// than either) on the deflection's scale.
+fn within_1e4_of_the_finer_step(a: &Peaks, b: &Peaks, case: &str) {
+    for (what, x, y) in [
+        ("deflection", a.deflection_max_m, b.deflection_max_m),
+        ("force max", a.contact_force_max_n, b.contact_force_max_n),
+        ("force min", a.contact_force_min_n, b.contact_force_min_n),
+        (
+            "cabin",
+            a.secondary_acc_max_m_s2.unwrap(),
+            b.secondary_acc_max_m_s2.unwrap(),
+        ),
+        (
+            "frame",
+            a.primary_acc_max_m_s2.unwrap(),
+            b.primary_acc_max_m_s2.unwrap(),
+        ),
+    ] {
+        assert!(rel(x, y) < 1e-4, "{what}, {case}: {x} against {y}");
+    }
+    let gap = (a.primary_stroke_max_m.unwrap() - b.primary_stroke_max_m.unwrap()).abs();
+    assert!(gap < 1e-4 * b.deflection_max_m, "gap, {case}: {gap} m");
+}
+
 #[test]
 fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
     // Convergence in the time step: Lawson's RK4 at the default ρΔt = 0.45 (and the highest
@@ -523,29 +550,7 @@ fn the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
         let a = steady(g.clone(), train.clone(), kmh, &coarse);
         let b = steady(g, train.clone(), kmh, &fine(a.steps_per_unit));
         assert_eq!(b.steps_per_unit, 4 * a.steps_per_unit);
-        let (a, b) = (a.peaks, b.peaks);
-        for (what, x, y) in [
-            ("deflection", a.deflection_max_m, b.deflection_max_m),
-            ("force max", a.contact_force_max_n, b.contact_force_max_n),
-            ("force min", a.contact_force_min_n, b.contact_force_min_n),
-            (
-                "cabin",
-                a.secondary_acc_max_m_s2.unwrap(),
-                b.secondary_acc_max_m_s2.unwrap(),
-            ),
-            (
-                "frame",
-                a.primary_acc_max_m_s2.unwrap(),
-                b.primary_acc_max_m_s2.unwrap(),
-            ),
-        ] {
-            assert!(rel(x, y) < 1e-4, "{what} at {kmh} km/h: {x} against {y}");
-        }
-        let gap = (a.primary_stroke_max_m.unwrap() - b.primary_stroke_max_m.unwrap()).abs();
-        assert!(
-            gap < 1e-4 * b.deflection_max_m,
-            "gap at {kmh} km/h: {gap} m"
-        );
+        within_1e4_of_the_finer_step(&a.peaks, &b.peaks, &format!("{kmh} km/h"));
     }
 }
 
@@ -721,4 +726,223 @@ fn uncoupled_a_long_trains_contraction_factor_is_its_cars_slowest_decay_over_a_u
             st.contraction_factor
         );
     }
+}
+
+/// The system with the report's sine irregularity (§3.4, Eq. 42): depth d, r_l half-waves a
+/// span, restarting at every span's start.
+fn with_sine(g: impl Into<Guideway>, v: Vehicle, depth_m: f64, length_ratio: f64) -> System {
+    System::new(g.into(), v).with_irregularity(Arc::new(SineIrregularity {
+        depth_m,
+        length_ratio,
+    }))
+}
+
+#[test]
+fn over_a_sine_one_central_point_frame_is_the_two_stage_vehicle() {
+    // The first limit again, now over a sine irregularity of 2 mm (Eq. 17: the frame meets
+    // the deflection plus y0 at its point, as the two-stage vehicle's contact does), with
+    // r_l = 3, whose slope jumps at every support. Peaks within 1e-3; and the sine is felt:
+    // the frame's peak acceleration differs from the level guideway's by more than 10 %, a
+    // hundred times that tolerance, so the agreement is on the sine's effect (a sine ignored
+    // by both would pass the comparison alone).
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let train = Vehicle::MaglevTrain(central_point_frame(&t));
+    for kmh in [200.0, 400.0] {
+        let v = kmh_to_m_s(kmh);
+        let run = |veh: &Vehicle| {
+            steady_state(
+                &with_sine(concrete(5, 0.02), veh.clone(), 0.002, 3.0),
+                v,
+                &fine(),
+            )
+            .unwrap()
+            .peaks
+        };
+        let (mt, two) = (run(&train), run(&Vehicle::TwoStage(t.clone())));
+        for (what, a, b) in vehicle_pairs(&mt, &two) {
+            assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
+        }
+        let level = steady(concrete(5, 0.02), train.clone(), kmh, &fine()).peaks;
+        let (felt, flat) = (
+            mt.primary_acc_max_m_s2.unwrap(),
+            level.primary_acc_max_m_s2.unwrap(),
+        );
+        assert!(
+            (felt - flat).abs() > 0.1 * flat,
+            "{kmh} km/h: {felt} against {flat} level"
+        );
+    }
+}
+
+#[test]
+fn a_short_magnet_meets_a_sines_step_as_the_two_stage_vehicles_impulse() {
+    // With r_l = 2.5 the profile restarts at 0 from d sin 2.5π = d at every support: a step
+    // of d. The two-stage vehicle takes it as an impulse c_p d through its primary damper
+    // (docs/model.md §4, a limit its own steep ramps converge to). A magnet of length a meets
+    // the step as a ramp of length a in its mean, so as a → 0 the train approaches that
+    // impulse, its error first order in a: at a = L/300 and L/1000 (the step 16 times finer
+    // than the default, so the ramp's error, not the step's, is measured), the error of the
+    // cabin's peak and of the gap's shrinks 2.5 to 4.5 times (10/3 for first order), and the
+    // limit extrapolated from the two is the two-stage vehicle's within 2e-3, as are the
+    // deflection and the support's stroke at L/1000. The frame's force and acceleration have
+    // no such limit: the impulse is a delta, which the two-stage vehicle's peaks do not hold,
+    // and the ramp a spike of c_p d v/a over a/v, which the train's do: its force's largest
+    // excursion from the weight is that within 5 % (the frame's own velocity, 0.13 m/s after
+    // the impulse c_p d/m_f against the ramp's d v/a of 4.5 m/s at 200 km/h, and the
+    // spring's share). A point magnet on that step is refused (the train's step applies no
+    // impulse), by the reader and by `System::validate` alike.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let span = 24.858;
+    let v = kmh_to_m_s(200.0);
+    let finest = Analysis::default().with_resolution(Resolution {
+        max_omega_dt: 0.1 / 16.0,
+        ..Resolution::default()
+    });
+    let run = |veh: Vehicle, a: &Analysis| {
+        steady_state(&with_sine(concrete(5, 0.02), veh, 0.002, 2.5), v, a)
+            .unwrap()
+            .peaks
+    };
+    let short = |a_m: f64| MaglevTrain {
+        magnet_length_m: a_m,
+        ..central_point_frame(&t)
+    };
+    let two = run(Vehicle::TwoStage(t.clone()), &fine());
+    let (p300, p1000) = (
+        run(Vehicle::MaglevTrain(short(span / 300.0)), &finest),
+        run(Vehicle::MaglevTrain(short(span / 1000.0)), &finest),
+    );
+    let cabin = |p: &Peaks| p.secondary_acc_max_m_s2.unwrap();
+    let gap = |p: &Peaks| p.primary_stroke_max_m.unwrap();
+    for (what, get) in [("cabin", &cabin as &dyn Fn(&Peaks) -> f64), ("gap", &gap)] {
+        let (limit, e300, e1000) = (get(&two), get(&p300), get(&p1000));
+        let order = (limit - e300) / (limit - e1000);
+        assert!(
+            (2.5..=4.5).contains(&order),
+            "{what}: errors fall {order}-fold"
+        );
+        // Linear in a: the limit is a(1000) + (a(1000) − a(300)) (1/1000)/(1/300 − 1/1000).
+        let extrapolated = e1000 + (e1000 - e300) * 3.0 / 7.0;
+        assert!(
+            rel(extrapolated, limit) < 2e-3,
+            "{what}: {extrapolated} against {limit}"
+        );
+    }
+    for (what, a, b) in [
+        (
+            "midspan",
+            p1000.midspan_deflection_max_m,
+            two.midspan_deflection_max_m,
+        ),
+        (
+            "support",
+            p1000.secondary_stroke_max_m.unwrap(),
+            two.secondary_stroke_max_m.unwrap(),
+        ),
+    ] {
+        assert!(rel(a, b) < 2e-3, "{what}: {a} against {b}");
+    }
+    let tr = short(span / 1000.0);
+    let weight = tr.weight_n();
+    let spike = (p1000.contact_force_max_n - weight).max(weight - p1000.contact_force_min_n);
+    let ramp = tr.primary_damping_ns_per_m * 0.002 * v / tr.magnet_length_m;
+    assert!(rel(spike, ramp) < 0.05, "spike {spike} N against {ramp} N");
+    let point = with_sine(
+        concrete(5, 0.02),
+        Vehicle::MaglevTrain(central_point_frame(&t)),
+        0.002,
+        2.5,
+    );
+    let e = steady_state(&point, v, &fine()).unwrap_err();
+    assert!(e.to_string().contains("impulse"), "{e}");
+}
+
+#[test]
+fn from_rest_over_a_sine_one_central_frame_is_the_two_stage_vehicle_from_rest() {
+    // The same limit from rest over four units at 400 km/h (r_l = 3, 2 mm): the train's
+    // approach is level rigid ground, as the two-stage vehicle's is; unit by unit within 1e-3.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let run = |veh: Vehicle| {
+        let s = with_sine(concrete(5, 0.02), veh, 0.002, 3.0);
+        from_rest(&s, kmh_to_m_s(400.0), 4, &fine())
+            .unwrap()
+            .per_unit
+    };
+    let mt = run(Vehicle::MaglevTrain(central_point_frame(&t)));
+    let two = run(Vehicle::TwoStage(t));
+    for (j, (m, w)) in mt.iter().zip(&two).enumerate() {
+        for (what, a, b) in vehicle_pairs(m, w) {
+            assert!(rel(a, b) < 1e-3, "unit {j}, {what}: {a} against {b}");
+        }
+    }
+}
+
+#[test]
+fn a_spread_magnet_feels_the_sines_mean_over_its_length() {
+    // A whole wave a span (r_l = 2) is one harmonic of wavenumber k = 2π/L along the whole
+    // line, and its mean over a magnet of length a is sin(ka/2)/(ka/2) of it, delayed by a/2.
+    // On a guideway so stiff and heavy that it barely deflects (100 Hz, a hundred times the
+    // concrete beam's mass a metre: its static deflection some 2e4 times smaller), the car
+    // rides the profile alone, and in the steady state each of its dynamic peaks under a
+    // magnet of length a is that factor times the point magnet's (its response is linear and
+    // harmonic). A quarter and a half wavelength give 0.9003 and 2/π; a magnet a whole
+    // wavelength long feels nothing. Within 1e-3 of the point magnet's peak (the finer step's
+    // RK4 and the guideway's own residual deflection).
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let span = 24.858;
+    let stiff = Beam::from_first_frequency(
+        Layout::SingleSpan,
+        span,
+        100.0 * 36.8e3 / 9.80665,
+        100.0,
+        0.02,
+        1,
+    )
+    .unwrap();
+    let run = |a: f64| {
+        let train = MaglevTrain {
+            magnet_length_m: a,
+            ..central_point_frame(&t)
+        };
+        let s = with_sine(stiff.clone(), Vehicle::MaglevTrain(train), 0.002, 2.0);
+        steady_state(&s, kmh_to_m_s(400.0), &fine()).unwrap().peaks
+    };
+    let dynamic = |p: &Peaks| {
+        [
+            ("frame", p.primary_acc_max_m_s2.unwrap()),
+            ("cabin", p.secondary_acc_max_m_s2.unwrap()),
+            ("gap", p.primary_stroke_max_m.unwrap()),
+            ("support", p.secondary_stroke_max_m.unwrap()),
+        ]
+    };
+    let point = dynamic(&run(0.0));
+    let k = 2.0 * PI / span;
+    for a in [span / 4.0, span / 2.0, span] {
+        let x = 0.5 * k * a;
+        let sinc = x.sin() / x;
+        for ((what, got), (_, at_point)) in dynamic(&run(a)).into_iter().zip(point) {
+            assert!(
+                (got - sinc * at_point).abs() <= 1e-3 * at_point,
+                "a = {a} m, {what}: {got} against {sinc} × {at_point}"
+            );
+        }
+    }
+}
+
+#[test]
+fn over_a_sine_the_default_time_step_carries_the_peaks_of_one_four_times_finer() {
+    // Convergence in the time step as above, for the shipped two-car train on the concrete
+    // span over a sine of 2 mm and three half-waves a span (λ = 16.6 m, met at 6.7 Hz at 400
+    // km/h, near the 7 Hz primary; its slope jumps at every support, a corner of every
+    // frame's signals): every peak within 1e-4, the gap on the deflection's scale.
+    let train = Vehicle::MaglevTrain(tr06_train(2, 7.0));
+    let s = with_sine(concrete(4, 0.02), train, 0.002, 3.0);
+    let v = kmh_to_m_s(400.0);
+    let a = steady_state(&s, v, &Analysis::default()).unwrap();
+    let finer = Analysis::default().with_resolution(Resolution {
+        steps_per_unit: Some(4 * a.steps_per_unit),
+        ..Resolution::default()
+    });
+    let b = steady_state(&s, v, &finer).unwrap();
+    within_1e4_of_the_finer_step(&a.peaks, &b.peaks, "over the sine");
 }

@@ -7,12 +7,12 @@ use std::sync::Arc;
 
 use super::reader::{ProblemError, Reader, show};
 use super::schema::{PSD_KEYS, SINE_KEYS};
-use crate::physics::System;
 use crate::physics::excitation::{
-    Alignment, CurveKind, GERMAN_HIGH_A, GERMAN_LOW_A, MeasuredProfile, Roughness,
+    Alignment, CurveKind, GERMAN_HIGH_A, GERMAN_LOW_A, Irregularity, MeasuredProfile, Roughness,
     SineIrregularity, Spectrum, VerticalCurve,
 };
 use crate::physics::vehicle::Vehicle;
+use crate::physics::{POINT_MAGNET_ON_A_STEP, System};
 use crate::study::Regime;
 
 /// The default band, m (issue 13: 1 to 80 m, the band of the German spectra's usual use).
@@ -25,12 +25,13 @@ pub(crate) fn read_irregularity(r: &Reader<'_>, system: System) -> Result<System
     let kind = r
         .choice("kind", &["sine", "psd", "profile"])?
         .ok_or_else(|| r.missing("kind", "\"sine\", \"psd\" or \"profile\""))?;
-    if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+    if kind != "sine" && matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
         return Err(r.invalid(
             "kind",
             format!("\"{kind}\""),
-            "no irregularity with model \"maglev-train\" yet: the train rides the guideway's \
-             deflection only (docs/model.md §12); use model = \"two-stage\" for irregularities",
+            "kind = \"sine\" with model \"maglev-train\": random roughness and measured \
+             profiles need the spectral or line regime, not built for trains yet (docs/model.md \
+             §12); use model = \"two-stage\" for them",
         ));
     }
     if !system.vehicle.has_suspension() {
@@ -298,7 +299,12 @@ fn read_sine(r: &Reader<'_>, system: System) -> Result<System, ProblemError> {
             let omega_v = match &system.vehicle {
                 Vehicle::TwoStage(t) => t.ratios().primary_omega_rad_s,
                 Vehicle::SprungMass(s) => (s.stiffness_n_per_m / s.mass_kg).sqrt(),
-                Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => {
+                // Per frame against its share of the car, as the train's primary is defined.
+                Vehicle::MaglevTrain(t) => {
+                    let share = t.frame_mass_kg + t.cabin_mass_kg / t.frames_per_car() as f64;
+                    (t.primary_stiffness_n_per_m / share).sqrt()
+                }
+                Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => {
                     unreachable!()
                 }
             };
@@ -309,10 +315,26 @@ fn read_sine(r: &Reader<'_>, system: System) -> Result<System, ProblemError> {
             SineIrregularity::length_ratio_from_k(k, w1 / omega_v)
         }
     };
-    Ok(system.with_irregularity(Arc::new(SineIrregularity {
+    let sine = SineIrregularity {
         depth_m: depth,
         length_ratio: rl,
-    })))
+    };
+    if let Vehicle::MaglevTrain(t) = &system.vehicle
+        && t.magnet_length_m == 0.0
+        && sine.steps_at_joints(0.0)
+    {
+        let key = if r.has("length_ratio") {
+            "length_ratio"
+        } else {
+            "wavenumber_k"
+        };
+        return Err(r.invalid(
+            key,
+            format!("{rl} half-waves a span"),
+            POINT_MAGNET_ON_A_STEP,
+        ));
+    }
+    Ok(system.with_irregularity(Arc::new(sine)))
 }
 
 fn finite(r: &Reader<'_>, k: &str) -> Result<f64, ProblemError> {

@@ -335,6 +335,28 @@ fn read_analysis(a: &Reader<'_>, system: &System) -> Result<AnalysisSettings, Pr
         None | Some("total") => ContactVelocity::Total,
         Some(_) => ContactVelocity::Report,
     };
+    // A maglev train has one form and one integrator: its ū̇ is always the total derivative
+    // (v dψ̄/dx in it), and it is stepped by Lawson's RK4 (docs/model.md §12), so the keys
+    // that choose otherwise would be ignored.
+    if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+        if contact_velocity == ContactVelocity::Report {
+            return Err(a.invalid(
+                "contact_velocity",
+                "\"report\"",
+                "\"total\" (or none) with model \"maglev-train\": its frames meet the \
+                 guideway's total rate, v dψ̄/dx included; the printed form is the two-stage \
+                 vehicle's",
+            ));
+        }
+        if a.has("integrator") {
+            return Err(a.invalid(
+                "integrator",
+                show(&a.table["integrator"]),
+                "none with model \"maglev-train\": it is stepped by Lawson's RK4 (the modes \
+                 exactly) always; max_omega_dt and max_mode_omega_dt set its step",
+            ));
+        }
+    }
     let mut resolution = Resolution::default();
     if let Some(x) = a.positive("max_omega_dt")? {
         if x > 2.0 {

@@ -315,11 +315,14 @@ fn analysis(study: &Study) -> Table {
         Value::Boolean(study.time_histories),
     );
     t.insert("max_omega_dt".into(), float(study.resolution.max_omega_dt));
-    let integrator = match study.resolution.integrator {
-        Integrator::Exponential => "exponential",
-        Integrator::RungeKutta4 => "rk4",
-    };
-    t.insert("integrator".into(), text(integrator));
+    // A maglev train has no choice of integrator (its reader refuses the key).
+    if !matches!(study.system.vehicle, Vehicle::MaglevTrain(_)) {
+        let integrator = match study.resolution.integrator {
+            Integrator::Exponential => "exponential",
+            Integrator::RungeKutta4 => "rk4",
+        };
+        t.insert("integrator".into(), text(integrator));
+    }
     let axis = if study.speed_ratio_axis {
         "ratio"
     } else {

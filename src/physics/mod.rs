@@ -26,6 +26,13 @@ use excitation::{Alignment, Irregularity, MeasuredProfile, Profile, Roughness, S
 use guideway::Guideway;
 use vehicle::{Dimensionless, Vehicle};
 
+/// Why a point magnet may not ride a profile that steps at the joints (the train's reader and
+/// `System::validate` say it alike).
+pub const POINT_MAGNET_ON_A_STEP: &str = "a whole number of half-waves a span (length_ratio) \
+    under point magnets: a sine with a fractional one steps at every support, where a point \
+    magnet would take an impulse that the train's step does not apply; or give the magnets a \
+    length (magnet_length_m > 0: a spread magnet meets the step as a ramp)";
+
 /// A guideway, the vehicle that crosses it, and the surface profile.
 #[derive(Clone, Debug)]
 pub struct System {
@@ -122,6 +129,16 @@ impl System {
                 "irregularity",
                 "given",
                 "none for a moving force (it has no suspension to excite)",
+            ));
+        }
+        if let (Vehicle::MaglevTrain(t), Some(irr)) = (&self.vehicle, &self.irregularity)
+            && t.magnet_length_m == 0.0
+            && irr.steps_at_joints(self.guideway.unit_length_m() / self.guideway.spans() as f64)
+        {
+            return Err(invalid(
+                "length_ratio",
+                "fractional",
+                POINT_MAGNET_ON_A_STEP,
             ));
         }
         if let Some(c) = self.guideway.chain()

@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::physics::crossing::{Coupling, MAX_SAMPLES_PER_UNIT};
+use crate::physics::excitation::Irregularity;
 use crate::physics::guideway::ModalBasis;
 use crate::physics::regime::Analysis;
 use crate::physics::regime::peaks::free_propagator;
@@ -40,6 +41,8 @@ pub(super) struct Coupled<'a> {
     magnet_m: f64,
     /// Where along a unit the shapes' slope jumps (`corner_supports`), m.
     corner_supports_m: Vec<f64>,
+    /// The running surface's irregularity, restarting at every span's start (none: level).
+    surface: Option<&'a dyn Irregularity>,
     /// Each frame's static load, N.
     weights_n: Vec<f64>,
     kp: f64,
@@ -58,6 +61,9 @@ pub(super) struct Shapes {
     rate: Vec<f64>,
     /// Each frame's slots with its magnet on them, [first, last + 1) (empty: none).
     on: Vec<(usize, usize)>,
+    /// The irregularity's mean under each frame's magnet on each slot and that mean's rate
+    /// d/dx, [frame·slots + slot], set where `on` says (`Coupled::surface_under`).
+    surf: Vec<[f64; 2]>,
     scratch: Vec<f64>,
 }
 
@@ -111,6 +117,7 @@ impl<'a> Coupled<'a> {
         v: f64,
         coupling: Coupling,
         slots: Slots,
+        surface: Option<&'a dyn Irregularity>,
     ) -> Self {
         let unit_m = basis.unit_length_m();
         let loaded = train.loaded_length_m();
@@ -128,7 +135,8 @@ impl<'a> Coupled<'a> {
             cars: train.cars,
             offsets_m: train.magnet_offsets_m(),
             magnet_m: train.magnet_length_m,
-            corner_supports_m: Self::corner_supports(basis),
+            corner_supports_m: Self::corner_supports(basis, surface.is_some()),
+            surface,
             weights_n: train.static_frame_loads_n(),
             kp: train.primary_stiffness_n_per_m,
             cp: train.primary_damping_ns_per_m,
@@ -173,6 +181,7 @@ impl<'a> Coupled<'a> {
             mean: vec![0.0; w],
             rate: vec![0.0; w],
             on: vec![(0, 0); self.frames()],
+            surf: vec![[0.0; 2]; self.frames() * self.slots],
             scratch: vec![0.0; 2 * self.n],
         }
     }
@@ -198,6 +207,9 @@ impl<'a> Coupled<'a> {
                     lo,
                     hi,
                 );
+                if let Some(irr) = self.surface {
+                    sh.surf[f * self.slots + j] = self.surface_under(irr, front);
+                }
                 first = first.min(j);
                 last = j + 1;
             }
@@ -208,6 +220,41 @@ impl<'a> Coupled<'a> {
                 (first, last)
             };
         }
+    }
+
+    /// The irregularity under a magnet with its front `front_m` into a unit (Eq. 17's y0, from
+    /// each span's start): its mean over the part of the magnet on the unit, (1/a)∫y0 dx (the
+    /// part off it is on another slot, which carries its own, or on the level approach), and
+    /// that mean's rate d/dx, (y0(front) − y0(rear))/a over the ends on the unit; a point
+    /// magnet's y0 and dy0/dx at its front. So a magnet of the sine's wavelength feels none
+    /// of it: the mean of a harmonic of wavenumber k over a is sin(ka/2)/(ka/2) of it.
+    fn surface_under(&self, irr: &dyn Irregularity, front_m: f64) -> [f64; 2] {
+        let (l, u, a) = (self.basis.span_m, self.unit_m, self.magnet_m);
+        let spans = self.basis.spans_m.len();
+        // Where along its span a point of the unit is (the unit's end is its last span's).
+        let local = |x: f64| x - ((x / l).floor().max(0.0) as usize).min(spans - 1) as f64 * l;
+        if a == 0.0 {
+            let (y, slope) = irr.at(local(front_m), l);
+            return [y, slope];
+        }
+        let (lo, hi) = ((front_m - a).max(0.0), front_m.min(u));
+        let mut integral = 0.0;
+        for i in 0..spans {
+            let s0 = i as f64 * l;
+            let s1 = if i + 1 == spans { u } else { s0 + l };
+            let (x0, x1) = (lo.max(s0), hi.min(s1));
+            if x1 > x0 {
+                integral += irr.integral(x0 - s0, x1 - s0, l);
+            }
+        }
+        let mut rate = 0.0;
+        if front_m < u {
+            rate += irr.at(local(front_m), l).0;
+        }
+        if front_m - a > 0.0 {
+            rate -= irr.at(local(front_m - a), l).0;
+        }
+        [integral / a, rate / a]
     }
 
     /// A sliver of travel, m: shapes taken this far after or before a joint are its right
@@ -250,8 +297,10 @@ impl<'a> Coupled<'a> {
     /// Where along a unit the shapes' slope jumps, m: its joint (one unit's shapes meet the
     /// next's there, at rest or not) and each inner support where a mode's slope differs
     /// either side by more than 1e-6 of the largest (a span simply supported on its own; a
-    /// continuous chain's slope is continuous there).
-    fn corner_supports(basis: &ModalBasis) -> Vec<f64> {
+    /// continuous chain's slope is continuous there). Under an irregularity every support:
+    /// the profile restarts there, so its slope (and, for a fractional number of half-waves
+    /// a span, its value) jumps.
+    fn corner_supports(basis: &ModalBasis, irregular: bool) -> Vec<f64> {
         let (n, unit) = (basis.len(), basis.unit_length_m());
         let delta = 1e-9 * unit;
         let (mut left, mut right) = (vec![0.0; n], vec![0.0; n]);
@@ -269,7 +318,7 @@ impl<'a> Coupled<'a> {
                 .iter()
                 .zip(&right)
                 .fold(0.0f64, |m, (l, r)| m.max((l - r).abs()));
-            if jump > 1e-6 * scale {
+            if irregular || jump > 1e-6 * scale {
                 at.push(support);
             }
         }
@@ -402,6 +451,11 @@ impl<'a> Coupled<'a> {
                 u += p * a;
                 ud += p * b + self.v * r * a;
             }
+            if self.surface.is_some() {
+                let [r, vr] = self.surface_sum(sh, f);
+                u += forcing * r;
+                ud += forcing * vr;
+            }
             let dof = self.frame_dof(f);
             let input = -self.kp * u - self.cp * ud;
             let dynamic = input - self.kp * y[dof] - self.cp * yd[dof];
@@ -416,6 +470,19 @@ impl<'a> Coupled<'a> {
                 r.force[f] = forcing * self.weights_n[f] + dynamic;
             }
         }
+    }
+
+    /// Frame f's irregularity over the slots its magnet is on: the mean y0 and its total
+    /// rate v dȳ0/dx. It is forcing (a column's share scales it, as it does the weight),
+    /// added to ū and ū̇ after their modal sums in both `rhs` paths alike.
+    fn surface_sum(&self, sh: &Shapes, f: usize) -> [f64; 2] {
+        let (j0, j1) = sh.on[f];
+        let (mut r, mut rate) = (0.0, 0.0);
+        for s in &sh.surf[f * self.slots + j0..f * self.slots + j1] {
+            r += s[0];
+            rate += s[1];
+        }
+        [r, self.v * rate]
     }
 
     /// ÿ's own part, −M⁻¹(K y + C ẏ), car by car, into `dyd` (m columns component-major).
@@ -467,6 +534,13 @@ impl<'a> Coupled<'a> {
                 *ud += p * b + vr * a;
             }
         }
+        if self.surface.is_some() {
+            let [r, vr] = self.surface_sum(sh, f);
+            for ((u, ud), g) in w.u.iter_mut().zip(w.ud.iter_mut()).zip(forcing) {
+                *u += g * r;
+                *ud += g * vr;
+            }
+        }
         let dof = self.frame_dof(f);
         let (ys, yds) = (&y[dof * m..][..m], &yd[dof * m..][..m]);
         for c in 0..m {
@@ -486,6 +560,10 @@ impl<'a> Coupled<'a> {
         let mut load = lambda_n / self.basis.span_m * self.v;
         if self.magnet_m > 0.0 {
             load = load.max(self.v / self.magnet_m);
+        }
+        // The irregularity's own rate as the magnets meet it.
+        if let Some(irr) = self.surface {
+            load = load.max(irr.max_wavenumber_rad_per_m(self.basis.span_m) * self.v);
         }
         // Coupled, the suspension stiffens and damps the modes by k_p G and c_p G, G = Σ_f
         // ψ̄_f ψ̄_fᵀ over every slot's modes; its largest eigenvalue is at most its trace.
@@ -801,7 +879,7 @@ mod tests {
         for (continuous, supports) in [(false, vec![0.0, 24.768, 49.536]), (true, vec![0.0])] {
             let chain = concrete_chain(vec![24.768, 24.768, 31.0], continuous);
             let basis = chain.modal_basis().unwrap();
-            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind);
+            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind, None);
             assert_eq!(cp.corner_supports_m, supports);
             let (u, start) = (cp.unit_m, 3.7);
             let cuts: Vec<f64> = (0..=397)
@@ -840,7 +918,7 @@ mod tests {
         let t = train();
         for g in [chain, span] {
             let basis = g.modal_basis().unwrap();
-            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind);
+            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind, None);
             let sampled = cp.coupling_trace();
             let (ng, mut sh) = (cp.ng(), cp.shapes());
             let (mut dense, mut top) = (0.0f64, 0.0f64);

@@ -39,6 +39,7 @@ use super::steady::SteadyState;
 use super::{Analysis, check_speed};
 use crate::error::{Result, invalid};
 use crate::physics::System;
+use crate::physics::guideway::ModalBasis;
 use crate::physics::response::CabinRecord;
 use crate::physics::vehicle::MaglevTrain;
 
@@ -59,7 +60,7 @@ pub fn maglev_time_steps(
     analysis: &Analysis,
 ) -> Result<usize> {
     let basis = system.guideway.modal_basis()?;
-    let cp = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    let cp = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
     Ok(time_grid(&cp, train, analysis)?.1)
 }
 
@@ -73,7 +74,7 @@ pub fn maglev_steady(
 ) -> Result<SteadyState> {
     check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
-    let cp = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    let cp = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
     let (dt, steps) = time_grid(&cp, train, analysis)?;
 
     // The unit map's columns: the particular one, then one a component of the entry state,
@@ -142,13 +143,14 @@ pub fn maglev_from_rest(
     // The steady state's step: its rate with the whole train on the units (over the line's
     // first unit, which sets the line's own bound, only the train's front is on), and its
     // grid's limit, not one scaled by the line's units (the record's is checked below).
-    let behind = Coupled::new(&basis, train, speed_m_s, analysis.coupling, Slots::Behind);
+    let behind = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
     let (dt, steps) = time_grid(&behind, train, analysis)?;
-    let cp = Coupled::new(
+    let cp = coupled(
         &basis,
+        system,
         train,
         speed_m_s,
-        analysis.coupling,
+        analysis,
         Slots::Line(units),
     );
     // After the front has left the last unit: the rest of the train, and one unit more.
@@ -208,6 +210,19 @@ pub fn maglev_from_rest(
     out.entry_states
         .push(run.vehicle[k * 2 * nd..(k + 1) * 2 * nd].to_vec());
     Ok(out)
+}
+
+/// The train's equations over `slots` on `basis`, with the system's irregularity.
+fn coupled<'a>(
+    basis: &'a ModalBasis,
+    system: &'a System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    analysis: &Analysis,
+    slots: Slots,
+) -> Coupled<'a> {
+    let surface = system.irregularity.as_deref();
+    Coupled::new(basis, train, speed_m_s, analysis.coupling, slots, surface)
 }
 
 /// Slot j's q over the run's samples `range`, n a sample.
