@@ -36,14 +36,10 @@ variables = [
 constraints = [ { quantity = "secondary_acc_max_g", max = 0.05 } ]
 "#;
 
-#[test]
-fn two_variable_maglev_optimum_matches_brute_force() {
-    // A stiffer cabin suspension follows the magnets (small stroke) but transmits more
-    // acceleration: the ride limit is active at the optimum.
-    let spec = parse_design(&two_variable(BRUTE), "brute.toml", "brute")
-        .unwrap()
-        .unwrap();
-    let p = &spec.problem;
+/// The design run from four starts, which must converge.
+fn converged_from_four_starts(
+    p: &maglev_design::design::problem::DesignProblem,
+) -> maglev_design::design::runner::DesignOutcome {
     let out = run_design(
         p,
         &DesignSettings {
@@ -54,20 +50,26 @@ fn two_variable_maglev_optimum_matches_brute_force() {
     )
     .unwrap();
     assert_eq!(out.status, Status::Converged);
-    let (fs, zs) = (out.optimum_values[0], out.optimum_values[1]);
-    let acc = out.optimum.quantity(0, Quantity::SecondaryAccMaxG).unwrap();
-    assert!(
-        (acc / 0.05 - 1.0).abs() < 1e-6,
-        "active constraint holds to 1e-6: {acc}"
-    );
+    out
+}
 
-    // Dense grid on the same (fixed) time grid as the optimiser.
-    let n = 41;
-    let (df, dz) = ((1.5 - 0.4) / (n - 1) as f64, (0.75 - 0.05) / (n - 1) as f64);
+/// The optimum `out` of minimising the cabin's stroke under 0.05 g at the cabin, over two
+/// variables in `boxes`, against an n × n grid of the same box on the same time grid: no worse
+/// than the grid's best feasible point, and within a cell of it.
+fn matches_the_grid(
+    p: &maglev_design::design::problem::DesignProblem,
+    out: &maglev_design::design::runner::DesignOutcome,
+    n: usize,
+    boxes: [(f64, f64); 2],
+) {
+    let cell = boxes.map(|(lo, hi)| (hi - lo) / (n - 1) as f64);
     let mut best = (f64::INFINITY, 0.0, 0.0);
     for i in 0..n {
         for j in 0..n {
-            let x = [0.4 + i as f64 * df, 0.05 + j as f64 * dz];
+            let x = [
+                boxes[0].0 + i as f64 * cell[0],
+                boxes[1].0 + j as f64 * cell[1],
+            ];
             let r = p.record(&x).unwrap();
             let q = |k: &str| r.at_speeds(0, k.parse().unwrap())[0];
             if q("secondary_acc_max_g") <= 0.05 && q("secondary_stroke_max_m") < best.0 {
@@ -81,12 +83,32 @@ fn two_variable_maglev_optimum_matches_brute_force() {
         out.optimum.objective,
         best.0
     );
+    let (a, b) = (out.optimum_values[0], out.optimum_values[1]);
     assert!(
-        (fs - best.1).abs() <= df && (zs - best.2).abs() <= dz,
-        "SQP ({fs}, {zs}) vs grid ({}, {})",
+        (a - best.1).abs() <= cell[0] && (b - best.2).abs() <= cell[1],
+        "SQP ({a}, {b}) vs grid ({}, {})",
         best.1,
         best.2
     );
+}
+
+#[test]
+fn two_variable_maglev_optimum_matches_brute_force() {
+    // A stiffer cabin suspension follows the magnets (small stroke) but transmits more
+    // acceleration: the ride limit is active at the optimum.
+    let spec = parse_design(&two_variable(BRUTE), "brute.toml", "brute")
+        .unwrap()
+        .unwrap();
+    let p = &spec.problem;
+    let out = converged_from_four_starts(p);
+    let acc = out.optimum.quantity(0, Quantity::SecondaryAccMaxG).unwrap();
+    assert!(
+        (acc / 0.05 - 1.0).abs() < 1e-6,
+        "active constraint holds to 1e-6: {acc}"
+    );
+
+    // Dense grid on the same (fixed) time grid as the optimiser.
+    matches_the_grid(p, &out, 41, [(0.4, 1.5), (0.05, 0.75)]);
     // The multiplier says what the ride limit costs: positive when active.
     assert!(out.multipliers.iter().any(|m| m.active && m.value > 0.0));
 }
@@ -174,6 +196,8 @@ fn bad_design_input_exits_2_with_a_clear_message() {
         ("too-many-design-speeds", good.replace("speeds_kmh = [400.0]\nstarts", &format!("speeds_kmh = [{}]\nstarts", vec!["400.0"; 60].join(", "))), "design.speeds_kmh"),
         ("objective-unavailable", good.replace("minimize = \"secondary_stroke_max_m\"", "minimize = \"xi_at_second_midspan_max\""), "design.objective.minimize"),
         ("objective-unknown", good.replace("minimize = \"secondary_stroke_max_m\"", "minimize = \"stroke\""), "design.objective.minimize"),
+        // A train's counts set its geometry: not a continuous variable, and said so.
+        ("a-trains-count", train_design().replace("vehicle.secondary_frequency_hz\", min = 0.4, max = 1.5", "vehicle.frames_per_car\", min = 2.0, max = 6.0"), "not a count"),
     ];
     for (name, text, needle) in cases {
         assert_ne!(text, good, "{name}: the mutation did not apply");
@@ -461,16 +485,7 @@ fn a_comfort_optimum_with_a_curve_travel_limit_matches_brute_force() {
         .unwrap();
     let p = &spec.problem;
     assert_eq!(p.statement.variables.len(), 2);
-    let out = run_design(
-        p,
-        &DesignSettings {
-            starts: 4,
-            ..DesignSettings::default()
-        },
-        None,
-    )
-    .unwrap();
-    assert_eq!(out.status, Status::Converged);
+    let out = converged_from_four_starts(p);
     let (fs, zs) = (out.optimum_values[0], out.optimum_values[1]);
     let sag = p
         .statement
@@ -532,4 +547,45 @@ fn a_comfort_optimum_with_a_curve_travel_limit_matches_brute_force() {
         best.1,
         best.2
     );
+}
+
+/// The shipped two-car train on the concrete span at 400 km/h, designing its secondary: the
+/// cabin's stroke under the report's 0.05 g (§4.2).
+fn train_design() -> String {
+    let base = shipped("tr06_train_emsland_concrete.toml");
+    let body = &base[..base.find("[analysis]").unwrap()];
+    format!(
+        "{body}[analysis]\nspeeds_kmh = [400.0]\n\n[design]\n\
+         objective = {{ minimize = \"secondary_stroke_max_m\" }}\n\
+         speeds_kmh = [400.0]\ncoupling = \"coupled\"\nstarts = 4\nvariables = [\n\
+         {{ key = \"vehicle.secondary_frequency_hz\", min = 0.4, max = 1.5 }},\n\
+         {{ key = \"vehicle.secondary_damping_Ns_per_m\", min = 5.0e3, max = 5.0e4 }},\n]\n\
+         constraints = [ {{ quantity = \"secondary_acc_max_g\", max = 0.05 }} ]\n"
+    )
+}
+
+#[test]
+fn a_trains_suspension_is_designed_as_a_grid_search_finds_it() {
+    // The distributed-magnet train's suspension keys as design variables: its secondary per
+    // support against the cabin's share (Eq. 31 frame by frame, as the reader defines it). Each
+    // variable's baseline is the file's value in the variable's form, the other form derived
+    // (c_s = 2 ζ_s (m_c/F) ω_s); every candidate is the file re-parsed with the variables set.
+    // The optimum of the cabin's stroke under the report's 0.05 g (§4.2) at 400 km/h matches
+    // a 17 × 17 grid over the same box: no worse than its best point, and within a cell of
+    // it.
+    let text = train_design();
+    let spec = parse_design(&text, "train.toml", "train").unwrap().unwrap();
+    let p = &spec.problem;
+    let v = &p.statement.variables;
+    let cabin_share = 29200.0 / 4.0;
+    let ws = 2.0 * std::f64::consts::PI * 0.8;
+    assert!((v[0].baseline - 0.8).abs() < 1e-12, "{}", v[0].baseline);
+    let cs = 2.0 * 0.3 * cabin_share * ws;
+    assert!(
+        (v[1].baseline / cs - 1.0).abs() < 1e-12,
+        "{} against {cs}",
+        v[1].baseline
+    );
+    let out = converged_from_four_starts(p);
+    matches_the_grid(p, &out, 17, [(0.4, 1.5), (5.0e3, 5.0e4)]);
 }

@@ -119,7 +119,32 @@ fn physical_value(system: &System, key: &str) -> Option<f64> {
             }
             _ => return None,
         },
-        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) | Vehicle::MaglevTrain(_) => return None,
+        // Eq. 31 frame by frame, as the reader defines the train's suspension: the primary
+        // against a frame's share of the car, the secondary against the cabin's share of one
+        // support. The counts and the position lists are not continuous variables.
+        Vehicle::MaglevTrain(t) => {
+            let frames = t.frames_per_car() as f64;
+            let share = t.frame_mass_kg + t.cabin_mass_kg / frames;
+            let cabin_share = t.cabin_mass_kg / frames;
+            let (kp, cp) = (t.primary_stiffness_n_per_m, t.primary_damping_ns_per_m);
+            let (ks, cs) = (t.secondary_stiffness_n_per_m, t.secondary_damping_ns_per_m);
+            match key {
+                "vehicle.magnet_length_m" => t.magnet_length_m,
+                "vehicle.frame_mass_kg" => t.frame_mass_kg,
+                "vehicle.cabin_mass_kg" => t.cabin_mass_kg,
+                "vehicle.cabin_pitch_inertia_kg_m2" => t.cabin_pitch_inertia_kg_m2,
+                "vehicle.primary_frequency_hz" => (kp / share).sqrt() / two_pi,
+                "vehicle.primary_stiffness_N_per_m" => kp,
+                "vehicle.primary_damping_ratio" => cp / (2.0 * (kp * share).sqrt()),
+                "vehicle.primary_damping_Ns_per_m" => cp,
+                "vehicle.secondary_frequency_hz" => (ks / cabin_share).sqrt() / two_pi,
+                "vehicle.secondary_stiffness_N_per_m" => ks,
+                "vehicle.secondary_damping_ratio" => cs / (2.0 * (ks * cabin_share).sqrt()),
+                "vehicle.secondary_damping_Ns_per_m" => cs,
+                _ => return None,
+            }
+        }
+        Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => return None,
     })
 }
 
@@ -434,11 +459,14 @@ fn read_variables(d: &Reader<'_>, baseline: &System) -> Result<Vec<Variable>, Pr
             return Err(r.invalid("key", format!("\"{key}\""), "each key once"));
         }
         let Some(baseline_value) = physical_value(baseline, &key) else {
-            return Err(r.invalid(
-                "key",
-                format!("\"{key}\""),
-                "a key of this problem's vehicle model",
-            ));
+            let allowed = if key.starts_with("guideway.") {
+                "a girder key of a beam layout (\"single-span\" or \"two-span\"): a rigid \
+                 guideway has none, and a span chain's are not design variables yet"
+            } else {
+                "a continuous key of this problem's vehicle model (not a count, a length or a \
+                 list of positions, which set the train's geometry)"
+            };
+            return Err(r.invalid("key", format!("\"{key}\""), allowed));
         };
         variables.push(Variable {
             key,

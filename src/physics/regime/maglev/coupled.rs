@@ -902,6 +902,23 @@ mod tests {
                 assert_eq!(hits, 1, "s = {s}, frame {f}");
             }
         }
+        // Under an irregularity every support is one, a continuous chain's inner ones too:
+        // the profile restarts at each.
+        let sine = crate::physics::excitation::SineIrregularity {
+            depth_m: 0.001,
+            length_ratio: 2.0,
+        };
+        let chain = concrete_chain(vec![24.768; 3], true);
+        let basis = chain.modal_basis().unwrap();
+        let cp = Coupled::new(
+            &basis,
+            &t,
+            111.1,
+            Coupling::Coupled,
+            Slots::Behind,
+            Some(&sine),
+        );
+        assert_eq!(cp.corner_supports_m, vec![0.0, 24.768, 49.536]);
     }
 
     #[test]
