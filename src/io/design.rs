@@ -463,8 +463,8 @@ fn read_variables(d: &Reader<'_>, baseline: &System) -> Result<Vec<Variable>, Pr
                 "a girder key of a beam layout (\"single-span\" or \"two-span\"): a rigid \
                  guideway has none, and a span chain's are not design variables yet"
             } else {
-                "a continuous key of this problem's vehicle model (not a count, a length or a \
-                 list of positions, which set the train's geometry)"
+                "a continuous key of this problem's vehicle model (not a count, the car's length \
+                 or a list of positions, which set a train's geometry)"
             };
             return Err(r.invalid("key", format!("\"{key}\""), allowed));
         };
