@@ -411,6 +411,12 @@ fn print_study(file: &Path, study: &Study) {
             "steady state over identical units (the fixed point of the unit map)".to_string()
         }
         Regime::FromRest { units } => format!("from rest over {units} units"),
+        Regime::Spectral if maglev => "spectral: the exact stationary ride, Floquet-Bloch lines \
+                                       of the train's unit map (the units under the train in its \
+                                       state), each frame meeting a line's mean over its magnet, \
+                                       plus the periodic response, at the cabin point of the \
+                                       largest r.m.s. acceleration"
+            .to_string(),
         Regime::Spectral => match study.system.guideway.is_flexible() {
             false => "spectral: the exact stationary ride, closed-form response on the rigid \
                      guideway"

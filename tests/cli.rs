@@ -722,10 +722,28 @@ fn bad_input_exits_2_and_names_the_key() {
             "analysis.units",
         ),
         (
-            "maglev-psd",
+            "maglev-psd-steady",
             maglev.replace(
                 "[analysis]",
                 "[irregularity]\nkind = \"psd\"\nspectrum = \"german-low\"\n\n[analysis]",
+            ),
+            "analysis.regime",
+        ),
+        (
+            "maglev-psd-line",
+            maglev
+                .replace(
+                    "[analysis]",
+                    "[irregularity]\nkind = \"psd\"\nspectrum = \"german-low\"\n\n[analysis]",
+                )
+                .replace("regime = \"steady\"", "regime = \"line\""),
+            "analysis.regime",
+        ),
+        (
+            "maglev-profile",
+            maglev.replace(
+                "[analysis]",
+                "[irregularity]\nkind = \"profile\"\nfile = \"p.csv\"\n\n[analysis]",
             ),
             "irregularity.kind",
         ),

@@ -5,8 +5,11 @@
 
 use maglev_design::io::problem::parse;
 use maglev_design::io::writer::to_toml;
-use maglev_design::physics::excitation::SineIrregularity;
+use maglev_design::physics::excitation::{
+    GERMAN_LOW_A, Roughness, SineIrregularity, Spectrum, log_quadrature,
+};
 use maglev_design::physics::guideway::SpanChain;
+use maglev_design::physics::regime::{FLOQUET_PANELS, SpectralRoute, spectral};
 use maglev_design::physics::vehicle::MaglevTrain;
 use maglev_design::{
     Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, System, TwoStage, Vehicle,
@@ -945,4 +948,160 @@ fn over_a_sine_the_default_time_step_carries_the_peaks_of_one_four_times_finer()
     });
     let b = steady_state(&s, v, &finer).unwrap();
     within_1e4_of_the_finer_step(&a.peaks, &b.peaks, "over the sine");
+}
+
+/// The German low-disturbance spectrum over 1-150 m, as the shipped ride problems use it.
+fn german_low() -> Roughness {
+    Roughness {
+        spectrum: Spectrum::German { a: GERMAN_LOW_A },
+        wavelength_min_m: 1.0,
+        wavelength_max_m: 150.0,
+        seed: 0,
+        realisations: 8,
+    }
+}
+
+/// The r.m.s. values of a spectral result's four channels.
+fn spectral_rms(s: &maglev_design::physics::regime::Spectral) -> [(&'static str, f64); 4] {
+    [
+        ("cabin acceleration", s.spectra.secondary_acc.rms()),
+        ("frame acceleration", s.spectra.primary_acc.rms()),
+        ("support stroke", s.spectra.secondary_stroke.rms()),
+        ("gap", s.spectra.primary_stroke.rms()),
+    ]
+}
+
+#[test]
+fn over_roughness_one_central_point_frame_rides_as_the_two_stage_vehicle() {
+    // The first limit once more, now in the spectral regime over random roughness on the
+    // flexible concrete span: the train's Floquet lines (its own unit map, Lawson's RK4)
+    // against the two-stage vehicle's (its crossing, the exponential integrator), on the same
+    // Ω quadrature. Every r.m.s. value, the span-passing part and the random one together,
+    // within 1e-3 at 200 and 400 km/h.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let train = Vehicle::MaglevTrain(central_point_frame(&t));
+    for kmh in [200.0, 400.0] {
+        let run = |veh: Vehicle| {
+            let s =
+                System::new(Guideway::from(concrete(5, 0.02)), veh).with_roughness(german_low());
+            spectral(&s, &german_low(), kmh_to_m_s(kmh), &Analysis::default()).unwrap()
+        };
+        let (mt, two) = (run(train.clone()), run(Vehicle::TwoStage(t.clone())));
+        assert_eq!(mt.route, SpectralRoute::FloquetLines);
+        for ((what, a), (_, b)) in spectral_rms(&mt).into_iter().zip(spectral_rms(&two)) {
+            assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
+        }
+    }
+}
+
+/// The cabin floor's and the nearest frame's acceleration mean squares of one car of `t` on
+/// rigid ground over `roughness` at `v`, in closed form, at the car's nose, centre and tail:
+/// each frame meets the line's mean over its magnet, e^{iΩ(vt − o_f − a/2)} sin(Ωa/2)/(Ωa/2)
+/// (o_f its front's offset), and the car's (K − ω²M + iωC) Y = −(k_p + iωc_p) r on the
+/// frames' rows is solved at ω = Ωv for every node of the Ω quadrature.
+fn rigid_ground_mean_squares(
+    t: &MaglevTrain,
+    roughness: &Roughness,
+    v: f64,
+    nodes: &[(f64, f64)],
+) -> Vec<(f64, f64)> {
+    use nalgebra::{Complex, DMatrix, DVector};
+    let d = t.car_dynamics();
+    let f = t.frames_per_car();
+    let offsets = t.magnet_offsets_m();
+    let a = t.magnet_length_m;
+    let half = 0.5 * t.car_length_m;
+    let points = [half, 0.0, -half];
+    let nearest = |e: f64| {
+        (0..f)
+            .min_by(|&i, &j| {
+                (d.lever_m[i] - e)
+                    .abs()
+                    .total_cmp(&(d.lever_m[j] - e).abs())
+            })
+            .unwrap()
+    };
+    let mut ms = vec![(0.0, 0.0); points.len()];
+    for &(omega, weight) in nodes {
+        let w = omega * v;
+        let m = DMatrix::from_fn(d.dofs, d.dofs, |i, j| {
+            let diag = if i == j { -w * w } else { 0.0 };
+            Complex::new(
+                diag + d.minv_k[i * d.dofs + j],
+                w * d.minv_c[i * d.dofs + j],
+            )
+        });
+        let x = 0.5 * omega * a;
+        let sinc = if x == 0.0 { 1.0 } else { x.sin() / x };
+        let rhs = DVector::from_fn(d.dofs, |i, _| {
+            if i >= f {
+                return Complex::new(0.0, 0.0);
+            }
+            let r = Complex::from_polar(sinc, -omega * (offsets[i] + 0.5 * a));
+            -Complex::new(t.primary_stiffness_n_per_m, w * t.primary_damping_ns_per_m) * r
+                / t.frame_mass_kg
+        });
+        let y = m.lu().solve(&rhs).unwrap();
+        let s = roughness.spectrum.density(omega) * weight;
+        for (p, &e) in ms.iter_mut().zip(&points) {
+            let pitch = if d.pitch {
+                y[f + 1] * e
+            } else {
+                Complex::new(0.0, 0.0)
+            };
+            let cabin = (y[f] + pitch) * (-w * w);
+            let frame = y[nearest(e)] * (-w * w);
+            p.0 += s * cabin.norm_sqr();
+            p.1 += s * frame.norm_sqr();
+        }
+    }
+    ms
+}
+
+#[test]
+fn over_roughness_on_a_stiff_girder_the_train_rides_as_on_rigid_ground_in_closed_form() {
+    // The shipped two-car train on the concrete span made 10⁴ times stiffer (one mode, 650
+    // Hz): the Floquet lines must give the rigid-ground closed form of the train itself
+    // (rigid_ground_mean_squares: each frame's magnet a sin(Ωa/2)/(Ωa/2) filter, its phase its
+    // offset, the car's pitch fed by the frames' differences), at the cabin point of the
+    // largest r.m.s. acceleration and its nearest frame, within the girder's remaining
+    // compliance (1e-3), on the same Ω quadrature. The magnets matter: with point magnets the
+    // closed form's cabin r.m.s. is more than 10 % higher, a hundred times that tolerance.
+    let mut beam = concrete(1, 0.02);
+    beam.bending_stiffness_n_m2 *= 1e4;
+    let train = tr06_train(2, 7.0);
+    let roughness = german_low();
+    let (lo, hi) = roughness.band_rad_m();
+    let nodes = log_quadrature(lo, hi, FLOQUET_PANELS);
+    for kmh in [200.0, 400.0] {
+        let v = kmh_to_m_s(kmh);
+        let s = System::new(
+            Guideway::from(beam.clone()),
+            Vehicle::MaglevTrain(train.clone()),
+        )
+        .with_roughness(roughness);
+        let got = spectral(&s, &roughness, v, &Analysis::default()).unwrap();
+        let closed = rigid_ground_mean_squares(&train, &roughness, v, &nodes);
+        let worst = closed
+            .iter()
+            .copied()
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        for (what, a, b) in [
+            ("cabin", got.spectra.secondary_acc.rms(), worst.0.sqrt()),
+            ("frame", got.spectra.primary_acc.rms(), worst.1.sqrt()),
+        ] {
+            assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
+        }
+        let point = MaglevTrain {
+            magnet_length_m: 0.0,
+            ..train.clone()
+        };
+        let unfiltered = rigid_ground_mean_squares(&point, &roughness, v, &nodes);
+        let peak = unfiltered.iter().map(|p| p.0).fold(0.0, f64::max).sqrt();
+        assert!(
+            peak > 1.1 * worst.0.sqrt(),
+            "{kmh} km/h: point magnets {peak}"
+        );
+    }
 }

@@ -25,13 +25,13 @@ pub(crate) fn read_irregularity(r: &Reader<'_>, system: System) -> Result<System
     let kind = r
         .choice("kind", &["sine", "psd", "profile"])?
         .ok_or_else(|| r.missing("kind", "\"sine\", \"psd\" or \"profile\""))?;
-    if kind != "sine" && matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+    if kind == "profile" && matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
         return Err(r.invalid(
             "kind",
             format!("\"{kind}\""),
-            "kind = \"sine\" with model \"maglev-train\": random roughness and measured \
-             profiles need the spectral or line regime, not built for trains yet (docs/model.md \
-             §12); use model = \"two-stage\" for them",
+            "kind = \"sine\" or \"psd\" with model \"maglev-train\": a measured profile needs \
+             the line regime, not built for trains yet (docs/model.md §12); use model = \
+             \"two-stage\" for it",
         ));
     }
     if !system.vehicle.has_suspension() {
@@ -248,7 +248,13 @@ pub(crate) fn check_regime_excitation(
         Regime::Steady | Regime::FromRest { .. } if system.roughness.is_some() => Err(a.invalid(
             "regime",
             name,
-            "\"spectral\" or \"line\" with irregularity kind = \"psd\": random roughness does not repeat from unit to unit",
+            if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
+                "\"spectral\" with irregularity kind = \"psd\" and model \"maglev-train\": random \
+                 roughness does not repeat from unit to unit (the line regime is not built for \
+                 trains yet)"
+            } else {
+                "\"spectral\" or \"line\" with irregularity kind = \"psd\": random roughness does not repeat from unit to unit"
+            },
         )),
         Regime::Steady | Regime::FromRest { .. } | Regime::Spectral if needs_line => Err(a.invalid(
             "regime",

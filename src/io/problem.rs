@@ -401,10 +401,12 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
         }
     };
     let maglev = matches!(system.vehicle, Vehicle::MaglevTrain(_));
-    if system.vehicle.is_train() && !(name == "steady" || maglev && name == "from-rest") {
+    let maglev_regime = matches!(name.as_str(), "from-rest" | "spectral");
+    if system.vehicle.is_train() && !(name == "steady" || maglev && maglev_regime) {
         let why = if maglev {
-            "\"steady\" or \"from-rest\" for a maglev train: line runs (roughness, profiles, \
-             curves) are not built for trains yet (docs/model.md §12)"
+            "\"steady\", \"from-rest\" or \"spectral\" for a maglev train: line runs \
+             (realisations of roughness, measured profiles, curves) are not built for trains \
+             yet (docs/model.md §12)"
         } else {
             "\"steady\" for a train of forces: every unit is at rest when the train arrives and \
              responds alike, so its passage over one unit is the whole answer"

@@ -60,6 +60,10 @@ pub fn speed_charts(
         .limit("0.05 g", ride_limit, palette::LIMIT);
         report.add(&format!("{prefix}primary_acc_vs_speed.svg"), &c, "Peak primary acceleration against speed (0.05 g shown for scale; the ride criterion applies to the cabin).")?;
     }
+    // The spectral regime gives no peaks (its charts are the ride's): no empty peak charts.
+    if matches!(study.regime, crate::study::Regime::Spectral) {
+        return Ok(());
+    }
     if study.system.guideway.is_flexible() {
         deflection_chart(report, study, results, &axis, prefix)?;
     }

@@ -71,7 +71,7 @@ const RIGID_PANELS: usize = 96;
 /// Ω panels on a flexible guideway: each node costs two crossings. 12 panels (48 lines) give a_w
 /// within 2e-5 and the r.m.s. strokes within 1e-3 of 48 panels for TR06 at 200 and 400 km/h,
 /// baseline and softest suspension (measured; docs/performance.md).
-const FLOQUET_PANELS: usize = 12;
+pub const FLOQUET_PANELS: usize = 12;
 
 /// The stationary spectra of the vehicle's signals over `roughness` at `speed_m_s`.
 pub fn spectral(
@@ -87,6 +87,18 @@ pub fn spectral(
             "spectral",
             "a random profile alone: a measured profile or a vertical curve needs the line regime",
         ));
+    }
+    // A maglev train's map carries the units under it (`maglev::spectral`).
+    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        let nodes = log_quadrature_nodes(roughness, FLOQUET_PANELS);
+        let (spectra, steps) =
+            super::maglev::maglev_spectral(system, t, roughness, speed_m_s, analysis, &nodes)?;
+        return Ok(Spectral {
+            spectra,
+            route: SpectralRoute::FloquetLines,
+            lines: nodes.len(),
+            steps_per_unit: steps,
+        });
     }
     // The periodic part: the weight crossing the spans, and any per-span irregularity.
     let mut periodic = system.clone();
@@ -285,7 +297,7 @@ fn to_fft(c: Complex<f64>) -> rustfft::num_complex::Complex<f64> {
 /// The Fourier lines P_m of one period of p(t) (N samples, transformed in place), each at
 /// |Ωv/2π + m'/T| with mean square S dΩ |P_m|²; lines below 1e-12 of the largest are dropped
 /// (they change no r.m.s. value in its twelfth digit and would only slow the weighting).
-fn add_bloch_lines(
+pub(super) fn add_bloch_lines(
     target: &mut LineSpectrum,
     p_t: &mut [rustfft::num_complex::Complex<f64>],
     w: f64,

@@ -24,6 +24,23 @@ pub(super) enum Slots {
     Line(usize),
 }
 
+/// The running surface the magnets meet besides the guideway's deflection.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Surface<'a> {
+    /// Level.
+    Level,
+    /// Eq. 17's y0, restarting at every span's start (the report's sine).
+    Spans(&'a dyn Irregularity),
+    /// One line of a random profile along the whole line, cos Ωx (or sin Ωx), x from slot 0's
+    /// start: the spectral regime's Bloch input (`regime::maglev::spectral`).
+    Line {
+        /// Ω, rad/m.
+        omega_rad_m: f64,
+        /// sin Ωx rather than cos Ωx.
+        sine: bool,
+    },
+}
+
 /// The train, the unit and the speed, arranged for stepping.
 pub(super) struct Coupled<'a> {
     pub(super) basis: &'a ModalBasis,
@@ -41,8 +58,8 @@ pub(super) struct Coupled<'a> {
     magnet_m: f64,
     /// Where along a unit the shapes' slope jumps (`corner_supports`), m.
     corner_supports_m: Vec<f64>,
-    /// The running surface's irregularity, restarting at every span's start (none: level).
-    surface: Option<&'a dyn Irregularity>,
+    /// The running surface besides the deflection.
+    surface: Surface<'a>,
     /// Each frame's static load, N.
     weights_n: Vec<f64>,
     kp: f64,
@@ -117,7 +134,7 @@ impl<'a> Coupled<'a> {
         v: f64,
         coupling: Coupling,
         slots: Slots,
-        surface: Option<&'a dyn Irregularity>,
+        surface: Surface<'a>,
     ) -> Self {
         let unit_m = basis.unit_length_m();
         let loaded = train.loaded_length_m();
@@ -135,7 +152,7 @@ impl<'a> Coupled<'a> {
             cars: train.cars,
             offsets_m: train.magnet_offsets_m(),
             magnet_m: train.magnet_length_m,
-            corner_supports_m: Self::corner_supports(basis, surface.is_some()),
+            corner_supports_m: Self::corner_supports(basis, matches!(surface, Surface::Spans(_))),
             surface,
             weights_n: train.static_frame_loads_n(),
             kp: train.primary_stiffness_n_per_m,
@@ -145,6 +162,21 @@ impl<'a> Coupled<'a> {
             unit_m,
             v,
         }
+    }
+
+    /// The same equations without the static loads: the random part's alone, whose columns
+    /// then feel nothing but the surface (and, with a level one, are homogeneous).
+    pub(super) fn without_weights(mut self) -> Self {
+        self.weights_n.fill(0.0);
+        self
+    }
+
+    /// The same equations on another running surface.
+    pub(super) fn on_surface(mut self, surface: Surface<'a>) -> Self {
+        self.corner_supports_m =
+            Self::corner_supports(self.basis, matches!(surface, Surface::Spans(_)));
+        self.surface = surface;
+        self
     }
 
     /// Each frame's magnet length, m (0: a point).
@@ -207,8 +239,15 @@ impl<'a> Coupled<'a> {
                     lo,
                     hi,
                 );
-                if let Some(irr) = self.surface {
-                    sh.surf[f * self.slots + j] = self.surface_under(irr, front);
+                match self.surface {
+                    Surface::Level => {}
+                    Surface::Spans(irr) => {
+                        sh.surf[f * self.slots + j] = self.surface_under(irr, front);
+                    }
+                    Surface::Line { omega_rad_m, sine } => {
+                        let x0 = j as f64 * self.slot_start_m;
+                        sh.surf[f * self.slots + j] = self.line_under(omega_rad_m, sine, front, x0);
+                    }
                 }
                 first = first.min(j);
                 last = j + 1;
@@ -253,6 +292,38 @@ impl<'a> Coupled<'a> {
         }
         if front_m - a > 0.0 {
             rate -= irr.at(local(front_m - a), l).0;
+        }
+        [integral / a, rate / a]
+    }
+
+    /// A line cos Ωx (sin Ωx) under a magnet with its front `front_m` into a unit that starts
+    /// at `x0_m` along the line: as `surface_under`, its mean over the part of the magnet on
+    /// the unit, (sin Ωx₁ − sin Ωx₀)/(Ωa) in closed form, and that mean's rate d/dx; a point
+    /// magnet's value and slope at its front. The line runs on across the joints, so the
+    /// parts on neighbouring slots add up to the mean over the whole magnet.
+    fn line_under(&self, omega: f64, sine: bool, front_m: f64, x0_m: f64) -> [f64; 2] {
+        let (u, a) = (self.unit_m, self.magnet_m);
+        // The profile and its antiderivative at a point of the unit.
+        let at = |x: f64| {
+            let (s, c) = (omega * (x + x0_m)).sin_cos();
+            if sine {
+                (s, omega * c, -c / omega)
+            } else {
+                (c, -omega * s, s / omega)
+            }
+        };
+        if a == 0.0 {
+            let (y, slope, _) = at(front_m);
+            return [y, slope];
+        }
+        let (lo, hi) = ((front_m - a).max(0.0), front_m.min(u));
+        let integral = if hi > lo { at(hi).2 - at(lo).2 } else { 0.0 };
+        let mut rate = 0.0;
+        if front_m < u {
+            rate += at(front_m).0;
+        }
+        if front_m - a > 0.0 {
+            rate -= at(front_m - a).0;
         }
         [integral / a, rate / a]
     }
@@ -451,7 +522,7 @@ impl<'a> Coupled<'a> {
                 u += p * a;
                 ud += p * b + self.v * r * a;
             }
-            if self.surface.is_some() {
+            if !matches!(self.surface, Surface::Level) {
                 let [r, vr] = self.surface_sum(sh, f);
                 u += forcing * r;
                 ud += forcing * vr;
@@ -534,7 +605,7 @@ impl<'a> Coupled<'a> {
                 *ud += p * b + vr * a;
             }
         }
-        if self.surface.is_some() {
+        if !matches!(self.surface, Surface::Level) {
             let [r, vr] = self.surface_sum(sh, f);
             for ((u, ud), g) in w.u.iter_mut().zip(w.ud.iter_mut()).zip(forcing) {
                 *u += g * r;
@@ -562,8 +633,12 @@ impl<'a> Coupled<'a> {
             load = load.max(self.v / self.magnet_m);
         }
         // The irregularity's own rate as the magnets meet it.
-        if let Some(irr) = self.surface {
-            load = load.max(irr.max_wavenumber_rad_per_m(self.basis.span_m) * self.v);
+        match self.surface {
+            Surface::Level => {}
+            Surface::Spans(irr) => {
+                load = load.max(irr.max_wavenumber_rad_per_m(self.basis.span_m) * self.v);
+            }
+            Surface::Line { omega_rad_m, .. } => load = load.max(omega_rad_m * self.v),
         }
         // Coupled, the suspension stiffens and damps the modes by k_p G and c_p G, G = Σ_f
         // ψ̄_f ψ̄_fᵀ over every slot's modes; its largest eigenvalue is at most its trace.
@@ -879,7 +954,14 @@ mod tests {
         for (continuous, supports) in [(false, vec![0.0, 24.768, 49.536]), (true, vec![0.0])] {
             let chain = concrete_chain(vec![24.768, 24.768, 31.0], continuous);
             let basis = chain.modal_basis().unwrap();
-            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind, None);
+            let cp = Coupled::new(
+                &basis,
+                &t,
+                111.1,
+                Coupling::Coupled,
+                Slots::Behind,
+                Surface::Level,
+            );
             assert_eq!(cp.corner_supports_m, supports);
             let (u, start) = (cp.unit_m, 3.7);
             let cuts: Vec<f64> = (0..=397)
@@ -916,7 +998,7 @@ mod tests {
             111.1,
             Coupling::Coupled,
             Slots::Behind,
-            Some(&sine),
+            Surface::Spans(&sine),
         );
         assert_eq!(cp.corner_supports_m, vec![0.0, 24.768, 49.536]);
     }
@@ -935,7 +1017,14 @@ mod tests {
         let t = train();
         for g in [chain, span] {
             let basis = g.modal_basis().unwrap();
-            let cp = Coupled::new(&basis, &t, 111.1, Coupling::Coupled, Slots::Behind, None);
+            let cp = Coupled::new(
+                &basis,
+                &t,
+                111.1,
+                Coupling::Coupled,
+                Slots::Behind,
+                Surface::Level,
+            );
             let sampled = cp.coupling_trace();
             let (ng, mut sh) = (cp.ng(), cp.shapes());
             let (mut dense, mut top) = (0.0f64, 0.0f64);

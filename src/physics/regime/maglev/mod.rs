@@ -45,9 +45,12 @@ use crate::physics::vehicle::MaglevTrain;
 
 mod coupled;
 mod series;
+mod spectral;
 
-use coupled::{Coupled, Lawson4, Slots, time_grid};
+use coupled::{Coupled, Lawson4, Slots, Surface, time_grid};
 use series::{Run, VehicleSeries, record_run, summarise};
+
+pub(super) use spectral::maglev_spectral;
 
 /// The most samples × guideway coordinates a run from rest may record (8 bytes each).
 const MAX_LINE_RECORD: usize = 40_000_000;
@@ -72,6 +75,17 @@ pub fn maglev_steady(
     speed_m_s: f64,
     analysis: &Analysis,
 ) -> Result<SteadyState> {
+    Ok(steady_with_points(system, train, speed_m_s, analysis)?.0)
+}
+
+/// `maglev_steady`, with the period's comfort record at every cabin point (each car's nose,
+/// centre and tail, with the frame nearest each), not only at the worst.
+fn steady_with_points(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    analysis: &Analysis,
+) -> Result<(SteadyState, Vec<CabinRecord>)> {
     check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
     let cp = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
@@ -113,7 +127,10 @@ pub fn maglev_steady(
     let modal = unit_history(&cp, train, &run, &x, dt, steps);
     let vs = VehicleSeries::new(&cp, train, &run, 0..steps + 1, dt);
     let s = summarise(&cp, &vs, &modal, vs.worst_cabin(), dt, true, analysis);
-    Ok(SteadyState {
+    let points = (0..vs.cabin_points())
+        .map(|c| vs.record(&cp, c, dt, true))
+        .collect();
+    let steady = SteadyState {
         peaks: s.peaks,
         entry_state: z.iter().copied().collect(),
         contraction_factor: rho.value,
@@ -123,7 +140,8 @@ pub fn maglev_steady(
         time_step_s: dt,
         history: s.history,
         record: s.record,
-    })
+    };
+    Ok((steady, points))
 }
 
 /// A maglev train's run over `units` units from rest: it approaches on rigid ground in static
@@ -221,7 +239,10 @@ fn coupled<'a>(
     analysis: &Analysis,
     slots: Slots,
 ) -> Coupled<'a> {
-    let surface = system.irregularity.as_deref();
+    let surface = match system.irregularity.as_deref() {
+        Some(irr) => Surface::Spans(irr),
+        None => Surface::Level,
+    };
     Coupled::new(basis, train, speed_m_s, analysis.coupling, slots, surface)
 }
 

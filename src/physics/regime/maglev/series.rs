@@ -342,6 +342,32 @@ impl VehicleSeries {
         }
     }
 
+    /// The cabin points followed (each car's nose, centre and tail).
+    pub(super) fn cabin_points(&self) -> usize {
+        self.cabin.len()
+    }
+
+    /// The comfort record of cabin point `cabin`, with the frame nearest to it, over the
+    /// window but its last sample (the next window's first).
+    pub(super) fn record(
+        &self,
+        cp: &Coupled<'_>,
+        cabin: usize,
+        dt: f64,
+        periodic: bool,
+    ) -> CabinRecord {
+        let frame = self.frame_under(cp, cabin);
+        let n = self.t.len() - 1;
+        CabinRecord {
+            dt_s: dt,
+            periodic,
+            secondary_acc_m_s2: self.cabin[cabin].2[..n].to_vec(),
+            primary_acc_m_s2: self.frame_acc[frame][..n].to_vec(),
+            secondary_stroke_m: self.stroke[frame][..n].to_vec(),
+            primary_stroke_m: self.gap[frame][..n].to_vec(),
+        }
+    }
+
     /// The frame of cabin point `c`'s car nearest to it.
     fn frame_under(&self, cp: &Coupled<'_>, c: usize) -> usize {
         let (car, e, _) = self.cabin[c];
@@ -400,14 +426,7 @@ pub(super) fn summarise(
     let frame = vs.frame_under(cp, cabin);
     let cabin_acc = &vs.cabin[cabin].2;
     let n = cabin_acc.len() - 1;
-    let record = CabinRecord {
-        dt_s: dt,
-        periodic,
-        secondary_acc_m_s2: cabin_acc[..n].to_vec(),
-        primary_acc_m_s2: vs.frame_acc[frame][..n].to_vec(),
-        secondary_stroke_m: vs.stroke[frame][..n].to_vec(),
-        primary_stroke_m: vs.gap[frame][..n].to_vec(),
-    };
+    let record = vs.record(cp, cabin, dt, periodic);
     let history = analysis.keep_history.then(|| {
         let t_s = modal.times().to_vec();
         History {
