@@ -411,6 +411,12 @@ fn print_study(file: &Path, study: &Study) {
             "steady state over identical units (the fixed point of the unit map)".to_string()
         }
         Regime::FromRest { units } => format!("from rest over {units} units"),
+        Regime::Spectral if maglev && !study.system.guideway.is_flexible() => {
+            "spectral: the exact stationary ride, the train's closed-form response on the rigid \
+             guideway (each frame meeting a line's mean over its magnet), at the cabin point of \
+             the largest r.m.s. acceleration"
+                .to_string()
+        }
         Regime::Spectral if maglev => "spectral: the exact stationary ride, Floquet-Bloch lines \
                                        of the train's unit map (the units under the train in its \
                                        state), each frame meeting a line's mean over its magnet, \
@@ -431,13 +437,17 @@ fn print_study(file: &Path, study: &Study) {
             study.regime.realisations(&study.system)
         ),
     };
-    let integrator = if maglev {
-        "Lawson RK4, the modes exactly (max ρ·Δt".to_string()
-    } else {
-        format!("{:?} (max ω·Δt", study.resolution.integrator)
-    };
+    let dt = study.resolution.max_omega_dt;
+    let integrator =
+        if matches!(study.regime, Regime::Spectral) && !study.system.guideway.is_flexible() {
+            "none (the closed form)".to_string()
+        } else if maglev {
+            format!("Lawson RK4, the modes exactly (max ρ·Δt {dt})")
+        } else {
+            format!("{:?} (max ω·Δt {dt})", study.resolution.integrator)
+        };
     println!(
-        "  analysis: {regime}; coupling {}; contact velocity {:?}; integrator {integrator} {}); report at {:.1} km/h",
+        "  analysis: {regime}; coupling {}; contact velocity {:?}; integrator {integrator}; report at {:.1} km/h",
         if !study.system.vehicle.has_suspension() {
             "none (a force)".to_string()
         } else if !study.system.guideway.is_flexible() {
@@ -446,7 +456,6 @@ fn print_study(file: &Path, study: &Study) {
             couplings.join(" and ")
         },
         study.contact_velocity,
-        study.resolution.max_omega_dt,
         m_s_to_kmh(study.report_speed_m_s)
     );
     if let Some(g) = &d.dimensionless {

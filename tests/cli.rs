@@ -267,6 +267,30 @@ fn bad_input_exits_2_and_names_the_key() {
     // The shipped distributed-magnet train.
     let maglev = std::fs::read_to_string("problems/tr06_train_emsland_concrete.toml").unwrap();
     assert_eq!(check_text("maglev-ok", &maglev).status.code(), Some(0));
+    // Over random roughness: on the concrete span, and on a rigid guideway (spectral only).
+    let rough = std::fs::read_to_string("problems/tr06_train_rough_concrete.toml").unwrap();
+    assert_eq!(check_text("maglev-rough-ok", &rough).status.code(), Some(0));
+    let rough_rigid = rough
+        .replace(
+            "layout = \"single-span\"\nspan_m = 24.858\nweight_kN_per_m = 36.8\nfirst_frequency_hz = 6.5\ndamping_ratio = 0.02\nmodes = 4",
+            "layout = \"rigid\"\nspan_m = 24.858",
+        )
+        .replace("coupling = \"coupled\"\n", "");
+    assert!(rough_rigid.contains("\"rigid\""));
+    assert_eq!(
+        check_text("maglev-rough-rigid-ok", &rough_rigid)
+            .status
+            .code(),
+        Some(0)
+    );
+    // Along a line: roughness realisations with a sag (the shipped problem).
+    let rough_line = std::fs::read_to_string("problems/tr06_train_rough_line.toml").unwrap();
+    assert_eq!(
+        check_text("maglev-rough-line-ok", &rough_line)
+            .status
+            .code(),
+        Some(0)
+    );
     let from_rest = maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 50");
     assert_eq!(
         check_text("maglev-from-rest-ok", &from_rest).status.code(),
@@ -705,20 +729,15 @@ fn bad_input_exits_2_and_names_the_key() {
             maglev.replace("frame_mass_kg = 8000.0", "frame_mass_kg = 8000.0\nprimary_mass_kg = 32000.0"),
             "vehicle.primary_mass_kg",
         ),
+
         (
-            "maglev-on-rigid",
-            maglev.replace("layout = \"single-span\"\nspan_m = 24.858\nweight_kN_per_m = 36.8\n\
-                 first_frequency_hz = 6.5\ndamping_ratio = 0.02\nmodes = 4\n", "layout = \"rigid\"\nspan_m = 24.858\n"),
-            "vehicle.model",
-        ),
-        (
-            "maglev-line",
-            maglev.replace("regime = \"steady\"", "regime = \"line\"\nunits = 10"),
-            "analysis.regime",
+            "maglev-line-too-many-units",
+            maglev.replace("regime = \"steady\"", "regime = \"line\"\nunits = 101"),
+            "analysis.units",
         ),
         (
             "maglev-from-rest-too-many-units",
-            maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 51"),
+            maglev.replace("regime = \"steady\"", "regime = \"from-rest\"\nunits = 101"),
             "analysis.units",
         ),
         (
@@ -730,22 +749,18 @@ fn bad_input_exits_2_and_names_the_key() {
             "analysis.regime",
         ),
         (
-            "maglev-psd-line",
-            maglev
-                .replace(
-                    "[analysis]",
-                    "[irregularity]\nkind = \"psd\"\nspectrum = \"german-low\"\n\n[analysis]",
-                )
-                .replace("regime = \"steady\"", "regime = \"line\""),
+            "maglev-on-rigid-steady",
+            maglev.replace(
+                "layout = \"single-span\"\nspan_m = 24.858\nweight_kN_per_m = 36.8\nfirst_frequency_hz = 6.5\ndamping_ratio = 0.02\nmodes = 4",
+                "layout = \"rigid\"\nspan_m = 24.858",
+            )
+            .replace("coupling = \"both\"\n", ""),
             "analysis.regime",
         ),
         (
-            "maglev-profile",
-            maglev.replace(
-                "[analysis]",
-                "[irregularity]\nkind = \"profile\"\nfile = \"p.csv\"\n\n[analysis]",
-            ),
-            "irregularity.kind",
+            "maglev-line-over-a-sine",
+            sine("length_ratio = 3.0").replace("regime = \"steady\"", "regime = \"line\"\nunits = 10"),
+            "analysis.regime",
         ),
         (
             "maglev-point-magnets-on-a-stepping-sine",

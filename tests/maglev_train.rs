@@ -6,14 +6,15 @@
 use maglev_design::io::problem::parse;
 use maglev_design::io::writer::to_toml;
 use maglev_design::physics::excitation::{
-    GERMAN_LOW_A, Roughness, SineIrregularity, Spectrum, log_quadrature,
+    Alignment, CurveKind, GERMAN_LOW_A, Roughness, SineIrregularity, Spectrum, VerticalCurve,
+    log_quadrature,
 };
 use maglev_design::physics::guideway::SpanChain;
-use maglev_design::physics::regime::{FLOQUET_PANELS, SpectralRoute, spectral};
+use maglev_design::physics::regime::{FLOQUET_PANELS, RIGID_PANELS, SpectralRoute, line, spectral};
 use maglev_design::physics::vehicle::MaglevTrain;
 use maglev_design::{
-    Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, System, TwoStage, Vehicle,
-    from_rest, kmh_to_m_s, steady_state,
+    Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, Rigid, System, TwoStage,
+    Vehicle, from_rest, kmh_to_m_s, steady_state,
 };
 
 use std::f64::consts::PI;
@@ -1066,7 +1067,9 @@ fn over_roughness_on_a_stiff_girder_the_train_rides_as_on_rigid_ground_in_closed
     // offset, the car's pitch fed by the frames' differences), at the cabin point of the
     // largest r.m.s. acceleration and its nearest frame, within the girder's remaining
     // compliance (1e-3), on the same Ω quadrature. The magnets matter: with point magnets the
-    // closed form's cabin r.m.s. is more than 10 % higher, a hundred times that tolerance.
+    // closed form's cabin r.m.s. is more than 10 % higher, a hundred times that tolerance. And
+    // on a rigid guideway the spectral regime's own closed-form route is that closed form, on
+    // its finer quadrature, to rounding (1e-12).
     let mut beam = concrete(1, 0.02);
     beam.bending_stiffness_n_m2 *= 1e4;
     let train = tr06_train(2, 7.0);
@@ -1093,6 +1096,33 @@ fn over_roughness_on_a_stiff_girder_the_train_rides_as_on_rigid_ground_in_closed
         ] {
             assert!(rel(a, b) < 1e-3, "{kmh} km/h, {what}: {a} against {b}");
         }
+        // The rigid guideway's own route is that closed form, on its finer quadrature.
+        let on_rigid = System::new(
+            Guideway::from(Rigid { span_m: 24.858 }),
+            Vehicle::MaglevTrain(train.clone()),
+        )
+        .with_roughness(roughness);
+        let rigid = spectral(&on_rigid, &roughness, v, &Analysis::default()).unwrap();
+        assert_eq!(rigid.route, SpectralRoute::RigidClosedForm);
+        let fine = log_quadrature(lo, hi, RIGID_PANELS);
+        let exact = rigid_ground_mean_squares(&train, &roughness, v, &fine)
+            .into_iter()
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        for (what, a, b) in [
+            (
+                "rigid cabin",
+                rigid.spectra.secondary_acc.rms(),
+                exact.0.sqrt(),
+            ),
+            (
+                "rigid frame",
+                rigid.spectra.primary_acc.rms(),
+                exact.1.sqrt(),
+            ),
+        ] {
+            assert!(rel(a, b) < 1e-12, "{kmh} km/h, {what}: {a} against {b}");
+        }
         let point = MaglevTrain {
             magnet_length_m: 0.0,
             ..train.clone()
@@ -1103,5 +1133,105 @@ fn over_roughness_on_a_stiff_girder_the_train_rides_as_on_rigid_ground_in_closed
             peak > 1.1 * worst.0.sqrt(),
             "{kmh} km/h: point magnets {peak}"
         );
+    }
+}
+
+#[test]
+fn on_a_rough_line_one_central_point_frame_rides_as_the_two_stage_vehicle() {
+    // The first limit in the line regime: realisation 0 of the German low-disturbance
+    // roughness over six concrete spans at 300 km/h, the train from rest on a level approach
+    // (its own run, every unit of the line in its state, the profile's running integral)
+    // against the two-stage vehicle's line run (its unit-by-unit crossing over the same
+    // realisation). Every unit's vehicle peaks and the whole run's cabin r.m.s. within 1e-3.
+    let t = TwoStage::from_frequencies(32000.0, 29200.0, 7.0, 0.4, 0.8, 0.3).unwrap();
+    let train = Vehicle::MaglevTrain(central_point_frame(&t));
+    let v = kmh_to_m_s(300.0);
+    let run = |veh: Vehicle| {
+        let s = System::new(Guideway::from(concrete(5, 0.02)), veh).with_roughness(german_low());
+        line(&s, v, 6, 0, &fine()).unwrap()
+    };
+    let (mt, two) = (run(train), run(Vehicle::TwoStage(t.clone())));
+    for (u, (a, b)) in mt.per_unit.iter().zip(&two.per_unit).enumerate() {
+        for (what, x, y) in vehicle_pairs(a, b) {
+            assert!(rel(x, y) < 1e-3, "unit {u}, {what}: {x} against {y}");
+        }
+    }
+    let rms = |r: &[f64]| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    let (a, b) = (
+        rms(&mt.record.secondary_acc_m_s2),
+        rms(&two.record.secondary_acc_m_s2),
+    );
+    assert!(rel(a, b) < 1e-3, "cabin r.m.s.: {a} against {b}");
+}
+
+#[test]
+fn in_a_long_sag_the_trains_strokes_settle_to_their_quasi_static_values() {
+    // A sag of R = 10 288 m (the steepest the German maglev rules allow at 400 km/h, a =
+    // v²/R = 1.2 m/s²) from 50 m on, over 40 units of the concrete span made 10⁴ times
+    // stiffer. The last unit's peaks, some 900 m into the curve (the slowest cabin mode has
+    // decayed by e^{-10}), must be the car's quasi-static solution in the curve
+    // (`MaglevTrain::curve_quasi_static_m`) within 1e-3. That solution, from first principles:
+    // each support carries m_c/F of the load v²/R, and the rigid cabin, a straight line fitted
+    // to four frames on equal springs, leaves the outer ones the curve's sagitta
+    // (max e² − mean e²)/2R from it (1.98 mm on 47.5 mm; the primaries give way by 1e-5 m of
+    // it): the stroke within 1e-3 of that sum. The gap is (m_f + m_c/F) a/k_p within the
+    // support forces' sagitta share (2 %): within 3 %.
+    let mut beam = concrete(1, 0.02);
+    beam.bending_stiffness_n_m2 *= 1e4;
+    let train = tr06_train(2, 7.0);
+    let v = kmh_to_m_s(400.0);
+    let (units, radius) = (40, 10_288.0);
+    let sag = Alignment {
+        curves: vec![VerticalCurve {
+            start_m: 50.0,
+            length_m: units as f64 * 24.858,
+            radius_m: radius,
+            kind: CurveKind::Sag,
+        }],
+    };
+    let s =
+        System::new(Guideway::from(beam), Vehicle::MaglevTrain(train.clone())).with_alignment(sag);
+    let r = line(&s, v, units, 0, &Analysis::default()).unwrap();
+    let last = r.per_unit.last().unwrap();
+    let (stroke, gap) = (
+        last.secondary_stroke_max_m.unwrap(),
+        last.primary_stroke_max_m.unwrap(),
+    );
+    let [qs_stroke, qs_gap] = train.curve_quasi_static_m(-1.0 / radius, v).unwrap();
+    assert!(
+        rel(stroke, qs_stroke) < 1e-3,
+        "stroke {stroke} against {qs_stroke}"
+    );
+    assert!(rel(gap, qs_gap) < 1e-3, "gap {gap} against {qs_gap}");
+    let a = v * v / radius;
+    let share = train.cabin_mass_kg / train.frames_per_car() as f64;
+    let e2: Vec<f64> = train
+        .frame_positions_m
+        .iter()
+        .map(|x| (0.5 * train.car_length_m - x).powi(2))
+        .collect();
+    let sagitta =
+        (e2.iter().copied().fold(0.0, f64::max) - e2.iter().sum::<f64>() / 4.0) / (2.0 * radius);
+    let by_hand = share * a / train.secondary_stiffness_n_per_m + sagitta;
+    assert!(
+        rel(qs_stroke, by_hand) < 1e-3,
+        "{qs_stroke} against {by_hand}"
+    );
+    let load = (train.frame_mass_kg + share) * a / train.primary_stiffness_n_per_m;
+    assert!(rel(qs_gap, load) < 3e-2, "{qs_gap} against {load}");
+    // Settled in the curve, every unit's passage is the one before's: the last unit too,
+    // whose train runs on beyond the line over rigid ground carrying the curve on (on ground
+    // left level there, each magnet leaving the last unit met a step of the curve's 5.8 m
+    // and its force deflected the unit by metres).
+    let before = &r.per_unit[units - 2];
+    for (what, x, y) in [
+        (
+            "midspan",
+            last.midspan_deflection_max_m,
+            before.midspan_deflection_max_m,
+        ),
+        ("deflection", last.deflection_max_m, before.deflection_max_m),
+    ] {
+        assert!(rel(x, y) < 1e-3, "last unit's {what}: {x} against {y}");
     }
 }

@@ -25,15 +25,6 @@ pub(crate) fn read_irregularity(r: &Reader<'_>, system: System) -> Result<System
     let kind = r
         .choice("kind", &["sine", "psd", "profile"])?
         .ok_or_else(|| r.missing("kind", "\"sine\", \"psd\" or \"profile\""))?;
-    if kind == "profile" && matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
-        return Err(r.invalid(
-            "kind",
-            format!("\"{kind}\""),
-            "kind = \"sine\" or \"psd\" with model \"maglev-train\": a measured profile needs \
-             the line regime, not built for trains yet (docs/model.md §12); use model = \
-             \"two-stage\" for it",
-        ));
-    }
     if !system.vehicle.has_suspension() {
         return Err(r.invalid(
             "kind",
@@ -248,19 +239,24 @@ pub(crate) fn check_regime_excitation(
         Regime::Steady | Regime::FromRest { .. } if system.roughness.is_some() => Err(a.invalid(
             "regime",
             name,
-            if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
-                "\"spectral\" with irregularity kind = \"psd\" and model \"maglev-train\": random \
-                 roughness does not repeat from unit to unit (the line regime is not built for \
-                 trains yet)"
-            } else {
-                "\"spectral\" or \"line\" with irregularity kind = \"psd\": random roughness does not repeat from unit to unit"
-            },
+            "\"spectral\" or \"line\" with irregularity kind = \"psd\": random roughness does not repeat from unit to unit",
         )),
         Regime::Steady | Regime::FromRest { .. } | Regime::Spectral if needs_line => Err(a.invalid(
             "regime",
             name,
             "\"line\" with a measured profile or vertical curves: they run along the line",
         )),
+        Regime::Line { .. }
+            if system.irregularity.is_some()
+                && matches!(system.vehicle, Vehicle::MaglevTrain(_)) =>
+        {
+            Err(a.invalid(
+                "regime",
+                name,
+                "\"steady\" or \"from-rest\" with a per-span sine under a maglev train: its line \
+                 run takes a line profile alone (roughness, a measured profile, curves)",
+            ))
+        }
         Regime::Spectral if system.roughness.is_none() => Err(a.invalid(
             "regime",
             name,

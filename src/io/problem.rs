@@ -196,14 +196,6 @@ fn read_system(root: &Reader<'_>) -> Result<(System, bool), ProblemError> {
         system = read_irregularity(&irr, system)?;
     }
     if let Some(al) = root.sub("alignment")? {
-        if matches!(system.vehicle, Vehicle::MaglevTrain(_)) {
-            return Err(al.invalid(
-                "curve",
-                "given",
-                "no alignment with model \"maglev-train\" yet (docs/model.md §12); use model = \
-                 \"two-stage\" for a vertical curve",
-            ));
-        }
         if !system.vehicle.has_suspension() {
             return Err(al.invalid(
                 "curve",
@@ -381,8 +373,9 @@ fn read_analysis(a: &Reader<'_>, system: &System) -> Result<AnalysisSettings, Pr
     })
 }
 
-/// The most units of a maglev train's run from rest (its state holds them all).
-const MAX_TRAIN_UNITS: i64 = 50;
+/// The most units of a maglev train's run from rest or along a line (its state holds them all,
+/// and its record every unit's modes at every step).
+const MAX_TRAIN_UNITS: i64 = 100;
 
 /// The default line of a line run, m.
 const DEFAULT_LINE_LENGTH_M: f64 = 2000.0;
@@ -401,17 +394,19 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
         }
     };
     let maglev = matches!(system.vehicle, Vehicle::MaglevTrain(_));
-    let maglev_regime = matches!(name.as_str(), "from-rest" | "spectral");
-    if system.vehicle.is_train() && !(name == "steady" || maglev && maglev_regime) {
-        let why = if maglev {
-            "\"steady\", \"from-rest\" or \"spectral\" for a maglev train: line runs \
-             (realisations of roughness, measured profiles, curves) are not built for trains \
-             yet (docs/model.md §12)"
-        } else {
-            "\"steady\" for a train of forces: every unit is at rest when the train arrives and \
-             responds alike, so its passage over one unit is the whole answer"
-        };
+    if system.vehicle.is_train() && !(name == "steady" || maglev) {
+        let why = "\"steady\" for a train of forces: every unit is at rest when the train \
+                   arrives and responds alike, so its passage over one unit is the whole answer";
         return Err(a.invalid("regime", format!("\"{name}\""), why));
+    }
+    if maglev && rigid && name != "spectral" {
+        return Err(a.invalid(
+            "regime",
+            format!("\"{name}\""),
+            "\"spectral\" for a maglev train on a rigid guideway: there it stands still in \
+             static equilibrium but for random roughness (give a flexible guideway for the \
+             other regimes)",
+        ));
     }
     let unit = system.guideway.unit_length_m();
     let max_units = ((MAX_LINE_LENGTH_M / unit).floor() as i64).max(1);
@@ -459,8 +454,16 @@ pub(crate) fn read_regime(a: &Reader<'_>, system: &System) -> Result<Regime, Pro
                 "units on a beam: the line is a whole number of spans",
             )?;
             let default = (DEFAULT_LINE_LENGTH_M / unit).ceil() as usize;
+            // A maglev train's run carries every unit of the line in its state.
+            let most = if maglev {
+                max_units.min(MAX_TRAIN_UNITS)
+            } else {
+                max_units
+            };
             Regime::Line {
-                units: a.integer("units", 1, max_units)?.unwrap_or(default),
+                units: a
+                    .integer("units", 1, most)?
+                    .unwrap_or(default.min(most as usize)),
             }
         }
     };
@@ -638,15 +641,6 @@ fn read_vehicle(v: &Reader<'_>, model: &str, g: &Guideway) -> Result<Vehicle, Pr
                 "not a key of model \"maglev-train\": its masses are frame_mass_kg and \
                  cabin_mass_kg",
             )?;
-            if !g.is_flexible() {
-                return Err(v.invalid(
-                    "model",
-                    "\"maglev-train\"",
-                    "a flexible guideway for a maglev train (on rigid ground it stands still in \
-                     static equilibrium); use model = \"two-stage\" for a ride on a rigid \
-                     guideway's profile",
-                ));
-            }
             read_maglev_train(v)
         }
         _ => {

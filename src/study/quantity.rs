@@ -303,6 +303,22 @@ impl Quantity {
             (Quantity::PrimaryStrokeQuasiStatic, Vehicle::SprungMass(m)) => {
                 Some(m.mass_kg * a / m.stiffness_n_per_m)
             }
+            // A train's car carries the load v²/R and the curve's sagitta across its length.
+            (
+                Quantity::SecondaryStrokeQuasiStatic | Quantity::PrimaryStrokeQuasiStatic,
+                Vehicle::MaglevTrain(t),
+            ) => {
+                let kappa = match curve.kind {
+                    crate::physics::excitation::CurveKind::Sag => -1.0,
+                    crate::physics::excitation::CurveKind::Crest => 1.0,
+                } / curve.radius_m;
+                let [stroke, gap] = t.curve_quasi_static_m(kappa, speed_m_s)?;
+                Some(if self == Quantity::SecondaryStrokeQuasiStatic {
+                    stroke
+                } else {
+                    gap
+                })
+            }
             _ => None,
         }
     }

@@ -15,7 +15,7 @@ mod roughness;
 mod sine;
 
 pub use alignment::{Alignment, CurveKind, VerticalCurve};
-pub use profile::{MeasuredProfile, Profile, SampledProfile, SumProfile};
+pub use profile::{MeasuredProfile, Profile, ProfileIntegral, SampledProfile, SumProfile};
 pub use roughness::{
     GERMAN_HIGH_A, GERMAN_LOW_A, GERMAN_OMEGA_C, GERMAN_OMEGA_R, Roughness, Spectrum,
     log_quadrature,

@@ -56,6 +56,10 @@ pub fn line(
     k: usize,
     analysis: &Analysis,
 ) -> Result<FromRest> {
+    // A maglev train's run carries the units under it (`regime::maglev`).
+    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        return super::maglev::maglev_line(system, t, speed_m_s, units, k, analysis);
+    }
     let length = units as f64 * system.guideway.unit_length_m();
     let profile = system.line_profile(length, k)?;
     march(

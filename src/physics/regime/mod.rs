@@ -13,9 +13,9 @@ mod steady;
 mod train;
 
 pub use from_rest::{FromRest, from_rest, line, march_to_steady};
-pub use maglev::{maglev_from_rest, maglev_steady};
+pub use maglev::{maglev_from_rest, maglev_line, maglev_steady};
 pub use peaks::free_propagator;
-pub use spectral::{FLOQUET_PANELS, Spectral, SpectralRoute, spectral};
+pub use spectral::{FLOQUET_PANELS, RIGID_PANELS, Spectral, SpectralRoute, spectral};
 pub use steady::{SteadyState, steady_state};
 pub use train::train_passage;
 

@@ -67,7 +67,7 @@ pub struct Spectral {
 /// Ω panels (4 Gauss-Legendre nodes each, log-spaced) over the band on a rigid guideway: the
 /// closed form is cheap, so enough for the sharpest suspension resonance a design may reach
 /// (ζ = 0.05, a relative width of 10 %, against panels of ln(80)/96 = 4.6 %).
-const RIGID_PANELS: usize = 96;
+pub const RIGID_PANELS: usize = 96;
 /// Ω panels on a flexible guideway: each node costs two crossings. 12 panels (48 lines) give a_w
 /// within 2e-5 and the r.m.s. strokes within 1e-3 of 48 panels for TR06 at 200 and 400 km/h,
 /// baseline and softest suspension (measured; docs/performance.md).
@@ -90,6 +90,23 @@ pub fn spectral(
     }
     // A maglev train's map carries the units under it (`maglev::spectral`).
     if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
+        if !system.guideway.is_flexible() {
+            if system.irregularity.is_some() {
+                return Err(invalid(
+                    "irregularity",
+                    "a per-span profile",
+                    "random roughness alone under a maglev train on a rigid guideway (its steady \
+                     ride over a per-span profile there is not built)",
+                ));
+            }
+            let nodes = log_quadrature_nodes(roughness, RIGID_PANELS);
+            return Ok(Spectral {
+                spectra: super::maglev::maglev_rigid_spectral(t, roughness, speed_m_s, &nodes),
+                route: SpectralRoute::RigidClosedForm,
+                lines: nodes.len(),
+                steps_per_unit: 0,
+            });
+        }
         let nodes = log_quadrature_nodes(roughness, FLOQUET_PANELS);
         let (spectra, steps) =
             super::maglev::maglev_spectral(system, t, roughness, speed_m_s, analysis, &nodes)?;

@@ -302,6 +302,68 @@ impl MaglevTrain {
         }
     }
 
+    /// The settled strokes of one car in a vertical curve of curvature κ = y0'' (1/m, downward
+    /// positive: −1/R in a sag, +1/R on a crest) at `speed_m_s`: the largest support stroke
+    /// |δ_i| and the largest gap change |y_f + ū_f|, m. Every frame meets r_f = κ (vt + e_f)²/2
+    /// (e_f its magnet centre's lever arm ahead of the cabin's centre; a magnet's spread adds
+    /// the same κa²/24 to every frame, which moves no stroke), and the car's particular
+    /// solution for that quadratic input is y = α t² + β t + γ: M⁻¹K α = F₂, M⁻¹K β = F₁ −
+    /// 2 M⁻¹C α, M⁻¹K γ = F₀ − M⁻¹C β − 2α (α and β move the car rigidly with the curve;
+    /// γ carries the strokes: the load m v²/R on every mass and the curve's sagitta across the
+    /// car). None if the car's stiffness is singular.
+    pub fn curve_quasi_static_m(&self, curvature_per_m: f64, speed_m_s: f64) -> Option<[f64; 2]> {
+        let d = self.car_dynamics();
+        let (n, nf) = (d.dofs, self.frames_per_car());
+        let (kp, cp, mf) = (
+            self.primary_stiffness_n_per_m,
+            self.primary_damping_ns_per_m,
+            self.frame_mass_kg,
+        );
+        let (k, v) = (curvature_per_m, speed_m_s);
+        let e: Vec<f64> = self
+            .frame_positions_m
+            .iter()
+            .map(|x| 0.5 * self.car_length_m - x)
+            .collect();
+        // r_f = κ/2 (v² t² + 2 v e t + e²) and ṙ_f = κ (v² t + v e) in −(k_p r + c_p ṙ)/m_f.
+        let f2 = |i: usize| {
+            if i < nf {
+                -kp * k * v * v / 2.0 / mf
+            } else {
+                0.0
+            }
+        };
+        let f1 = |i: usize| {
+            if i < nf {
+                -(kp * k * v * e[i] + cp * k * v * v) / mf
+            } else {
+                0.0
+            }
+        };
+        let f0 = |i: usize| {
+            if i < nf {
+                -(kp * k * e[i] * e[i] / 2.0 + cp * k * v * e[i]) / mf
+            } else {
+                0.0
+            }
+        };
+        let kmat = nalgebra::DMatrix::from_row_slice(n, n, &d.minv_k).lu();
+        let cmat = nalgebra::DMatrix::from_row_slice(n, n, &d.minv_c);
+        let alpha = kmat.solve(&nalgebra::DVector::from_fn(n, |i, _| f2(i)))?;
+        let beta =
+            kmat.solve(&(nalgebra::DVector::from_fn(n, |i, _| f1(i)) - 2.0 * &cmat * &alpha))?;
+        let gamma = kmat
+            .solve(&(nalgebra::DVector::from_fn(n, |i, _| f0(i)) - &cmat * &beta - 2.0 * &alpha))?;
+        let (yc, th) = (gamma[nf], if d.pitch { gamma[nf + 1] } else { 0.0 });
+        let stroke = (0..nf)
+            .map(|i| (yc + d.lever_m[i] * th - gamma[i]).abs())
+            .fold(0.0, f64::max);
+        let gap = (0..nf)
+            .map(|i| (gamma[i] + k * e[i] * e[i] / 2.0).abs())
+            .fold(0.0, f64::max);
+        Some([stroke, gap])
+    }
+
     /// An upper estimate of the fastest rate in one car alone, 1/s: Gershgorin's bound on
     /// M⁻¹K's eigenvalues, square-rooted, plus the largest row sum of M⁻¹C.
     pub fn highest_rate(&self) -> f64 {

@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::physics::crossing::{Coupling, MAX_SAMPLES_PER_UNIT};
-use crate::physics::excitation::Irregularity;
+use crate::physics::excitation::{Irregularity, Profile, ProfileIntegral};
 use crate::physics::guideway::ModalBasis;
 use crate::physics::regime::Analysis;
 use crate::physics::regime::peaks::free_propagator;
@@ -39,6 +39,9 @@ pub(super) enum Surface<'a> {
         /// sin Ωx rather than cos Ωx.
         sine: bool,
     },
+    /// A profile along the whole line (roughness realisations, measured profiles, vertical
+    /// curves), x from slot 0's start, with its running integral: the line regime's.
+    Along(&'a ProfileIntegral),
 }
 
 /// The train, the unit and the speed, arranged for stepping.
@@ -81,6 +84,9 @@ pub(super) struct Shapes {
     /// The irregularity's mean under each frame's magnet on each slot and that mean's rate
     /// d/dx, [frame·slots + slot], set where `on` says (`Coupled::surface_under`).
     surf: Vec<[f64; 2]>,
+    /// A line profile under the part of each frame's magnet beyond a line's last unit (rigid
+    /// ground that carries the profile on), as `surf` (`Coupled::beyond_line`).
+    beyond: Vec<[f64; 2]>,
     scratch: Vec<f64>,
 }
 
@@ -214,6 +220,7 @@ impl<'a> Coupled<'a> {
             rate: vec![0.0; w],
             on: vec![(0, 0); self.frames()],
             surf: vec![[0.0; 2]; self.frames() * self.slots],
+            beyond: vec![[0.0; 2]; self.frames()],
             scratch: vec![0.0; 2 * self.n],
         }
     }
@@ -239,25 +246,100 @@ impl<'a> Coupled<'a> {
                     lo,
                     hi,
                 );
-                match self.surface {
-                    Surface::Level => {}
-                    Surface::Spans(irr) => {
-                        sh.surf[f * self.slots + j] = self.surface_under(irr, front);
-                    }
-                    Surface::Line { omega_rad_m, sine } => {
-                        let x0 = j as f64 * self.slot_start_m;
-                        sh.surf[f * self.slots + j] = self.line_under(omega_rad_m, sine, front, x0);
-                    }
+                if let Some(v) = self.surface_value(j, front) {
+                    sh.surf[f * self.slots + j] = v;
                 }
                 first = first.min(j);
                 last = j + 1;
             }
+            sh.beyond[f] = self.beyond_line(s_m - a);
             // The magnet's slots are contiguous (the fronts are monotone in j).
             sh.on[f] = if first == usize::MAX {
                 (0, 0)
             } else {
                 (first, last)
             };
+        }
+    }
+
+    /// The surface under a magnet with its front `front_m` into slot j (none on a level one).
+    fn surface_value(&self, j: usize, front_m: f64) -> Option<[f64; 2]> {
+        match self.surface {
+            Surface::Level => None,
+            Surface::Spans(irr) => Some(self.surface_under(irr, front_m)),
+            Surface::Line { omega_rad_m, sine } => {
+                let x0 = j as f64 * self.slot_start_m;
+                Some(self.line_under(omega_rad_m, sine, front_m, x0))
+            }
+            Surface::Along(p) => Some(self.profile_under(p, front_m, j as f64 * self.slot_start_m)),
+        }
+    }
+
+    /// A line profile under a magnet with its front `front_m` into a unit that starts at
+    /// `x0_m` along the line: as `line_under`, by the profile's running integral (a point
+    /// magnet: its value and slope at the front).
+    fn profile_under(&self, p: &ProfileIntegral, front_m: f64, x0_m: f64) -> [f64; 2] {
+        let (u, a) = (self.unit_m, self.magnet_m);
+        if a == 0.0 {
+            let (y, slope) = p.at(x0_m + front_m);
+            return [y, slope];
+        }
+        let (lo, hi) = ((front_m - a).max(0.0), front_m.min(u));
+        let integral = if hi > lo {
+            p.integral_to(x0_m + hi) - p.integral_to(x0_m + lo)
+        } else {
+            0.0
+        };
+        let mut rate = 0.0;
+        if front_m < u {
+            rate += p.at(x0_m + front_m).0;
+        }
+        if front_m - a > 0.0 {
+            rate -= p.at(x0_m + front_m - a).0;
+        }
+        [integral / a, rate / a]
+    }
+
+    /// A line profile under the part of a magnet with its front `front_m` (along the line from
+    /// its first unit's start) that is beyond a line's last unit: there the train runs on
+    /// rigid ground that carries the profile on, so a magnet leaving the last unit meets no
+    /// step. Zero but on a line of units (`Slots::Line`) under a line profile.
+    fn beyond_line(&self, front_m: f64) -> [f64; 2] {
+        let (Surface::Along(p), true) = (self.surface, self.slot_start_m > 0.0) else {
+            return [0.0; 2];
+        };
+        let end = self.slots as f64 * self.unit_m;
+        let a = self.magnet_m;
+        if front_m <= end {
+            return [0.0; 2];
+        }
+        if a == 0.0 {
+            let (y, slope) = p.at(front_m);
+            return [y, slope];
+        }
+        let rear = front_m - a;
+        let integral = p.integral_to(front_m) - p.integral_to(rear.max(end));
+        let rate = p.at(front_m).0 - if rear > end { p.at(rear).0 } else { 0.0 };
+        [integral / a, rate / a]
+    }
+
+    /// The surface values of `sh` (its `surf`) set afresh for this surface, on the slots each
+    /// magnet is on there, with the first magnet's front `s_m` along its travel: shapes kept
+    /// under one surface (`Lawson4::replay`) then serve another, since the shapes themselves
+    /// do not depend on it.
+    pub(super) fn surface_at(&self, s_m: f64, sh: &mut Shapes) {
+        if matches!(self.surface, Surface::Level) {
+            return;
+        }
+        for (f, &a) in self.offsets_m.iter().enumerate() {
+            let (j0, j1) = sh.on[f];
+            sh.beyond[f] = self.beyond_line(s_m - a);
+            for j in j0..j1 {
+                let front = s_m - j as f64 * self.slot_start_m - a;
+                if let Some(v) = self.surface_value(j, front) {
+                    sh.surf[f * self.slots + j] = v;
+                }
+            }
         }
     }
 
@@ -553,6 +635,8 @@ impl<'a> Coupled<'a> {
             r += s[0];
             rate += s[1];
         }
+        r += sh.beyond[f][0];
+        rate += sh.beyond[f][1];
         [r, self.v * rate]
     }
 
@@ -639,6 +723,7 @@ impl<'a> Coupled<'a> {
                 load = load.max(irr.max_wavenumber_rad_per_m(self.basis.span_m) * self.v);
             }
             Surface::Line { omega_rad_m, .. } => load = load.max(omega_rad_m * self.v),
+            Surface::Along(p) => load = load.max(p.max_wavenumber_rad_per_m() * self.v),
         }
         // Coupled, the suspension stiffens and damps the modes by k_p G and c_p G, G = Σ_f
         // ψ̄_f ψ̄_fᵀ over every slot's modes; its largest eigenvalue is at most its trace.
@@ -761,6 +846,9 @@ impl Lawson4 {
                 mid.clone_from(m);
                 end.clone_from(e);
                 *next += 1;
+                // The kept shapes may have been taken under another surface.
+                cp.surface_at(cp.v * (t + 0.5 * h), mid);
+                cp.surface_at(cp.v * (t + h) - cp.joint_eps_m(), end);
             }
             tape => {
                 cp.shapes_at(cp.v * (t + 0.5 * h), mid);

@@ -39,6 +39,7 @@ use super::steady::SteadyState;
 use super::{Analysis, check_speed};
 use crate::error::{Result, invalid};
 use crate::physics::System;
+use crate::physics::excitation::ProfileIntegral;
 use crate::physics::guideway::ModalBasis;
 use crate::physics::response::CabinRecord;
 use crate::physics::vehicle::MaglevTrain;
@@ -50,7 +51,7 @@ mod spectral;
 use coupled::{Coupled, Lawson4, Slots, Surface, time_grid};
 use series::{Run, VehicleSeries, record_run, summarise};
 
-pub(super) use spectral::maglev_spectral;
+pub(super) use spectral::{maglev_rigid_spectral, maglev_spectral};
 
 /// The most samples × guideway coordinates a run from rest may record (8 bytes each).
 const MAX_LINE_RECORD: usize = 40_000_000;
@@ -156,20 +157,69 @@ pub fn maglev_from_rest(
     units: usize,
     analysis: &Analysis,
 ) -> Result<FromRest> {
+    from_rest_on(system, train, speed_m_s, units, None, analysis)
+}
+
+/// A maglev train's line run: as `maglev_from_rest`, over `units` units of the line's profile
+/// (realisation `k` of its roughness, its measured profile and its vertical curves, from the
+/// first unit's start on), each frame meeting the profile's mean over its magnet; the approach
+/// is level.
+pub fn maglev_line(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    units: usize,
+    k: usize,
+    analysis: &Analysis,
+) -> Result<FromRest> {
+    if system.irregularity.is_some() {
+        return Err(invalid(
+            "irregularity",
+            "a per-span profile",
+            "a line profile alone under a maglev train (a per-span sine with it is not built)",
+        ));
+    }
+    let unit = system.guideway.unit_length_m();
+    let length = units as f64 * unit;
+    // The train runs on beyond the last unit, over rigid ground that carries the profile on
+    // (a realisation level at its end value), until its last magnet has travelled one more
+    // unit length: the integral covers that too.
+    let reach = length + train.loaded_length_m() + 2.0 * unit;
+    let profile = system
+        .line_profile(length, k)?
+        .map(|p| ProfileIntegral::new(&p, reach));
+    from_rest_on(system, train, speed_m_s, units, profile.as_ref(), analysis)
+}
+
+/// `maglev_from_rest` on the system's per-span surface, or on a line profile.
+fn from_rest_on(
+    system: &System,
+    train: &MaglevTrain,
+    speed_m_s: f64,
+    units: usize,
+    line: Option<&ProfileIntegral>,
+    analysis: &Analysis,
+) -> Result<FromRest> {
     check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
     // The steady state's step: its rate with the whole train on the units (over the line's
     // first unit, which sets the line's own bound, only the train's front is on), and its
     // grid's limit, not one scaled by the line's units (the record's is checked below).
-    let behind = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
+    let behind = on_line(
+        coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind),
+        line,
+    );
     let (dt, steps) = time_grid(&behind, train, analysis)?;
-    let cp = coupled(
-        &basis,
-        system,
-        train,
-        speed_m_s,
-        analysis,
-        Slots::Line(units),
+    let cp = on_line(
+        coupled(
+            &basis,
+            system,
+            train,
+            speed_m_s,
+            analysis,
+            Slots::Line(units),
+        ),
+        line,
     );
     // After the front has left the last unit: the rest of the train, and one unit more.
     let after = ((train.loaded_length_m() + cp.unit_m) / (cp.v * dt)).ceil() as usize;
@@ -244,6 +294,14 @@ fn coupled<'a>(
         None => Surface::Level,
     };
     Coupled::new(basis, train, speed_m_s, analysis.coupling, slots, surface)
+}
+
+/// The equations on the line profile `line`, if there is one.
+fn on_line<'a>(cp: Coupled<'a>, line: Option<&'a ProfileIntegral>) -> Coupled<'a> {
+    match line {
+        Some(p) => cp.on_surface(Surface::Along(p)),
+        None => cp,
+    }
 }
 
 /// Slot j's q over the run's samples `range`, n a sample.

@@ -23,6 +23,88 @@ use crate::physics::regime::spectral::add_bloch_lines;
 use crate::physics::response::{CabinRecord, CabinSpectra};
 use crate::physics::vehicle::MaglevTrain;
 
+/// The train's stationary spectra over `roughness` at `speed_m_s` on rigid ground, in closed
+/// form at the Ω quadrature `nodes`: the cars ride apart (nothing couples them there), each
+/// frame f meets the line's mean over its magnet, r_f = e^{−iΩ(o_f + a/2)} sin(Ωa/2)/(Ωa/2) for
+/// e^{iΩvt} (o_f its front's offset), and one car's (K − ω²M + iωC) Y = −(k_p + iωc_p) r on the
+/// frames' rows is solved at ω = Ωv (the car of `MaglevTrain::car_dynamics`). The spectra are
+/// those of the cabin point (nose, centre or tail) of the largest r.m.s. acceleration, with
+/// the frame nearest it; the weight is static there, so there is no periodic part.
+pub fn maglev_rigid_spectral(
+    train: &MaglevTrain,
+    roughness: &Roughness,
+    speed_m_s: f64,
+    nodes: &[(f64, f64)],
+) -> CabinSpectra {
+    let d = train.car_dynamics();
+    let (nf, dofs) = (train.frames_per_car(), d.dofs);
+    let offsets = train.magnet_offsets_m();
+    let a = train.magnet_length_m;
+    let half = 0.5 * train.car_length_m;
+    let nearest = |e: f64| {
+        (0..nf)
+            .min_by(|&i, &j| {
+                (d.lever_m[i] - e)
+                    .abs()
+                    .total_cmp(&(d.lever_m[j] - e).abs())
+            })
+            .unwrap_or(0)
+    };
+    let points: Vec<(f64, usize)> = [half, 0.0, -half].map(|e| (e, nearest(e))).into();
+    let mut out = vec![CabinSpectra::default(); points.len()];
+    for &(omega, weight) in nodes {
+        let w = omega * speed_m_s;
+        let m = DMatrix::from_fn(dofs, dofs, |i, j| {
+            let diag = if i == j { -w * w } else { 0.0 };
+            Complex::new(diag + d.minv_k[i * dofs + j], w * d.minv_c[i * dofs + j])
+        });
+        let x = 0.5 * omega * a;
+        let sinc = if x == 0.0 { 1.0 } else { x.sin() / x };
+        let r = |f: usize| Complex::from_polar(sinc, -omega * (offsets[f] + 0.5 * a));
+        let suspension = Complex::new(
+            train.primary_stiffness_n_per_m,
+            w * train.primary_damping_ns_per_m,
+        );
+        let rhs = DVector::from_fn(dofs, |i, _| {
+            if i < nf {
+                -suspension * r(i) / train.frame_mass_kg
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+        });
+        let Some(y) = m.lu().solve(&rhs) else {
+            continue;
+        };
+        // The cabin floor at lever arm e (bounce plus pitch).
+        let floor = |e: f64| {
+            y[nf]
+                + if d.pitch {
+                    y[nf + 1] * e
+                } else {
+                    Complex::from(0.0)
+                }
+        };
+        let density = roughness.spectrum.density(omega) * weight;
+        let f_hz = w / (2.0 * std::f64::consts::PI);
+        for (target, &(e, f)) in out.iter_mut().zip(&points) {
+            let h = [
+                floor(e) * (-w * w),
+                y[f] * (-w * w),
+                floor(d.lever_m[f]) - y[f],
+                y[f] + r(f),
+            ];
+            for (line, hk) in target.channels_mut().into_iter().zip(h) {
+                line.f_hz.push(f_hz);
+                line.mean_square.push(density * hk.norm_sqr());
+            }
+        }
+    }
+    let mean_square = |s: &CabinSpectra| s.secondary_acc.mean_square.iter().sum::<f64>();
+    out.into_iter()
+        .max_by(|a, b| mean_square(a).total_cmp(&mean_square(b)))
+        .unwrap_or_default()
+}
+
 /// One unit's run of the random part: its exit as the next entry, and each cabin point's
 /// four comfort channels over the unit's samples, [point][channel][k].
 struct UnitRun {
@@ -90,7 +172,9 @@ pub fn maglev_spectral(
                 omega_rad_m: omega,
                 sine,
             });
-            unit_run(&cp, train, &mut Lawson4::new(&cp), None, dt, steps)
+            // The homogeneous runs' shapes, with this line's surface values.
+            rk.replay();
+            unit_run(&cp, train, &mut rk, None, dt, steps)
         });
         let z = bloch_entry(&a, omega * level.unit_m, &cos.exit, &sin.exit)?;
         let density = roughness.spectrum.density(omega) * weight;
