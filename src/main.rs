@@ -352,6 +352,50 @@ fn check(file: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// What `check` says the study's regime is, in words.
+fn regime_phrase(study: &Study) -> String {
+    let maglev = matches!(study.system.vehicle, Vehicle::MaglevTrain(_));
+    match study.regime {
+        Regime::Steady if maglev => "steady state: the fixed point of the unit map, the units \
+                                     still under the train carried in its state"
+            .to_string(),
+        Regime::Steady if study.system.vehicle.is_train() => {
+            "steady: the train's passage over one unit (each unit is at rest when the train \
+             arrives, so every unit responds alike)"
+                .to_string()
+        }
+        Regime::Steady => {
+            "steady state over identical units (the fixed point of the unit map)".to_string()
+        }
+        Regime::FromRest { units } => format!("from rest over {units} units"),
+        Regime::Spectral if maglev && !study.system.guideway.is_flexible() => {
+            "spectral: the exact stationary ride, the train's closed-form response on the rigid \
+             guideway (each frame meeting a line's mean over its magnet), at the cabin point of \
+             the largest r.m.s. acceleration"
+                .to_string()
+        }
+        Regime::Spectral if maglev => "spectral: the exact stationary ride, Floquet-Bloch lines \
+                                       of the train's unit map (the units under the train in its \
+                                       state), each frame meeting a line's mean over its magnet, \
+                                       plus the periodic response, at the cabin point of the \
+                                       largest r.m.s. acceleration"
+            .to_string(),
+        Regime::Spectral => match study.system.guideway.is_flexible() {
+            false => "spectral: the exact stationary ride, closed-form response on the rigid \
+                     guideway"
+                .to_string(),
+            true => "spectral: the exact stationary ride, Floquet-Bloch lines of the \
+                        periodic vehicle-guideway system plus its periodic response"
+                .to_string(),
+        },
+        Regime::Line { units } => format!(
+            "line run from rest over {units} units ({:.0} m), {} realisation(s)",
+            units as f64 * study.system.guideway.unit_length_m(),
+            study.regime.realisations(&study.system)
+        ),
+    }
+}
+
 fn print_study(file: &Path, study: &Study) {
     let d = derived(study);
     println!("{} ({})", study.name, file.display());
@@ -397,46 +441,8 @@ fn print_study(file: &Path, study: &Study) {
         .iter()
         .map(|c| coupling_name(Some(*c)))
         .collect();
+    let regime = regime_phrase(study);
     let maglev = matches!(study.system.vehicle, Vehicle::MaglevTrain(_));
-    let regime = match study.regime {
-        Regime::Steady if maglev => "steady state: the fixed point of the unit map, the units \
-                                     still under the train carried in its state"
-            .to_string(),
-        Regime::Steady if study.system.vehicle.is_train() => {
-            "steady: the train's passage over one unit (each unit is at rest when the train \
-             arrives, so every unit responds alike)"
-                .to_string()
-        }
-        Regime::Steady => {
-            "steady state over identical units (the fixed point of the unit map)".to_string()
-        }
-        Regime::FromRest { units } => format!("from rest over {units} units"),
-        Regime::Spectral if maglev && !study.system.guideway.is_flexible() => {
-            "spectral: the exact stationary ride, the train's closed-form response on the rigid \
-             guideway (each frame meeting a line's mean over its magnet), at the cabin point of \
-             the largest r.m.s. acceleration"
-                .to_string()
-        }
-        Regime::Spectral if maglev => "spectral: the exact stationary ride, Floquet-Bloch lines \
-                                       of the train's unit map (the units under the train in its \
-                                       state), each frame meeting a line's mean over its magnet, \
-                                       plus the periodic response, at the cabin point of the \
-                                       largest r.m.s. acceleration"
-            .to_string(),
-        Regime::Spectral => match study.system.guideway.is_flexible() {
-            false => "spectral: the exact stationary ride, closed-form response on the rigid \
-                     guideway"
-                .to_string(),
-            true => "spectral: the exact stationary ride, Floquet-Bloch lines of the \
-                        periodic vehicle-guideway system plus its periodic response"
-                .to_string(),
-        },
-        Regime::Line { units } => format!(
-            "line run from rest over {units} units ({:.0} m), {} realisation(s)",
-            units as f64 * study.system.guideway.unit_length_m(),
-            study.regime.realisations(&study.system)
-        ),
-    };
     let dt = study.resolution.max_omega_dt;
     let integrator =
         if matches!(study.regime, Regime::Spectral) && !study.system.guideway.is_flexible() {

@@ -279,23 +279,30 @@ impl<'a> Coupled<'a> {
     /// `x0_m` along the line: as `line_under`, by the profile's running integral (a point
     /// magnet: its value and slope at the front).
     fn profile_under(&self, p: &ProfileIntegral, front_m: f64, x0_m: f64) -> [f64; 2] {
+        self.mean_under(front_m, |x| {
+            let (y, slope) = p.at(x0_m + x);
+            (y, slope, p.integral_to(x0_m + x))
+        })
+    }
+
+    /// The mean under a magnet with its front `front_m` into a unit of a profile given at a
+    /// point of the unit as (value, slope, antiderivative): over the part of the magnet on
+    /// the unit, and that mean's rate d/dx, (y(front) − y(rear))/a over the ends on it; a
+    /// point magnet's value and slope at its front.
+    fn mean_under(&self, front_m: f64, at: impl Fn(f64) -> (f64, f64, f64)) -> [f64; 2] {
         let (u, a) = (self.unit_m, self.magnet_m);
         if a == 0.0 {
-            let (y, slope) = p.at(x0_m + front_m);
+            let (y, slope, _) = at(front_m);
             return [y, slope];
         }
         let (lo, hi) = ((front_m - a).max(0.0), front_m.min(u));
-        let integral = if hi > lo {
-            p.integral_to(x0_m + hi) - p.integral_to(x0_m + lo)
-        } else {
-            0.0
-        };
+        let integral = if hi > lo { at(hi).2 - at(lo).2 } else { 0.0 };
         let mut rate = 0.0;
         if front_m < u {
-            rate += p.at(x0_m + front_m).0;
+            rate += at(front_m).0;
         }
         if front_m - a > 0.0 {
-            rate -= p.at(x0_m + front_m - a).0;
+            rate -= at(front_m - a).0;
         }
         [integral / a, rate / a]
     }
@@ -384,30 +391,14 @@ impl<'a> Coupled<'a> {
     /// magnet's value and slope at its front. The line runs on across the joints, so the
     /// parts on neighbouring slots add up to the mean over the whole magnet.
     fn line_under(&self, omega: f64, sine: bool, front_m: f64, x0_m: f64) -> [f64; 2] {
-        let (u, a) = (self.unit_m, self.magnet_m);
-        // The profile and its antiderivative at a point of the unit.
-        let at = |x: f64| {
+        self.mean_under(front_m, |x| {
             let (s, c) = (omega * (x + x0_m)).sin_cos();
             if sine {
                 (s, omega * c, -c / omega)
             } else {
                 (c, -omega * s, s / omega)
             }
-        };
-        if a == 0.0 {
-            let (y, slope, _) = at(front_m);
-            return [y, slope];
-        }
-        let (lo, hi) = ((front_m - a).max(0.0), front_m.min(u));
-        let integral = if hi > lo { at(hi).2 - at(lo).2 } else { 0.0 };
-        let mut rate = 0.0;
-        if front_m < u {
-            rate += at(front_m).0;
-        }
-        if front_m - a > 0.0 {
-            rate -= at(front_m - a).0;
-        }
-        [integral / a, rate / a]
+        })
     }
 
     /// A sliver of travel, m: shapes taken this far after or before a joint are its right
