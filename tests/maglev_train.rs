@@ -698,9 +698,10 @@ fn uncoupled_a_long_trains_contraction_factor_is_its_cars_slowest_decay_over_a_u
     // shift, which is nilpotent. ρ is then e^{max Re λ(A_car) T}, the first-order car matrix
     // A_car = [0 I; −M⁻¹K −M⁻¹C]. Ten cars on 50 frames with ten units under them: a
     // 160-state map, on which nalgebra's QR stalls and faer's eigenvalues are taken. The map
-    // is RK4's: its slowest pair (the cabins', |λ| ≈ 5 /s) sees |λ|Δt ≤ 0.015, so RK4's
-    // stability function is e^{λΔt} to (|λ|Δt)⁵/5! ≤ 6e-12 a step, about 1e-9 over a unit:
-    // hence 1e-8.
+    // whose ρ is reported is RK4's on the coarse grid (50 steps a unit here, a quarter of the
+    // recorded period's 200): its slowest pair (the cabins', |λ| ≈ 5 /s) sees |λ|Δt ≤ 0.024
+    // there, so RK4's stability function is e^{λΔt} to (|λ|Δt)⁵/5! ≤ 7e-11 a step, about
+    // 3e-9 over a unit: hence 1e-8.
     let (l, g, train) = long_uniform_train();
     let car = train.car_dynamics();
     let d = car.dofs;

@@ -678,18 +678,26 @@ impl ModalBasis {
     /// ψ_n(x) for every mode, into `out`.
     pub fn shapes_at(&self, x_m: f64, out: &mut [f64]) {
         let xi = x_m / self.span_m;
-        let site = self.hermite_site(xi);
+        self.shapes_with(xi, self.hermite_site(xi).as_ref(), out);
+    }
+
+    /// `shapes_at` at ξ, with its site on the grid where there is one.
+    fn shapes_with(&self, xi: f64, site: Option<&HermiteSite>, out: &mut [f64]) {
         for (o, m) in out.iter_mut().zip(&self.modes) {
-            *o = m.amplitude * Self::eval(m, xi, site.as_ref()).0;
+            *o = m.amplitude * Self::eval(m, xi, site).0;
         }
     }
 
     /// ∫₀^x ψ_n dx' for every mode, into `out`, m·kg^-1/2.
     pub fn integrals_at(&self, x_m: f64, out: &mut [f64]) {
         let xi = x_m / self.span_m;
-        let site = self.hermite_site(xi);
+        self.integrals_with(xi, self.hermite_site(xi).as_ref(), out);
+    }
+
+    /// `integrals_at` at ξ, with its site on the grid where there is one.
+    fn integrals_with(&self, xi: f64, site: Option<&HermiteSite>, out: &mut [f64]) {
         for (o, m) in out.iter_mut().zip(&self.modes) {
-            let integral = match (&m.shape, &site) {
+            let integral = match (&m.shape, site) {
                 (ModeShape::Hermite(h), Some(s)) => h.integral_at(s),
                 (shape, _) => shape.integral(xi),
             };
@@ -765,8 +773,11 @@ impl ModalBasis {
             }
             return;
         }
-        self.integrals_at(x0, lo);
-        self.integrals_at(x1, hi);
+        // Each end located on the grid once, for its integrals and its shapes alike.
+        let (xi0, xi1) = (x0 / self.span_m, x1 / self.span_m);
+        let (site0, site1) = (self.hermite_site(xi0), self.hermite_site(xi1));
+        self.integrals_with(xi0, site0.as_ref(), lo);
+        self.integrals_with(xi1, site1.as_ref(), hi);
         for ((o, a0), a1) in mean.iter_mut().zip(lo.iter()).zip(hi.iter()) {
             *o = (a1 - a0) / length_m;
         }
@@ -774,12 +785,12 @@ impl ModalBasis {
             // d/d(front) of (1/ℓ)∫_{x0}^{x1} ψ: only the ends that move with the load count.
             let (front_moves, rear_moves) = (front_m <= unit, front_m - length_m >= 0.0);
             if front_moves {
-                self.shapes_at(x1, hi);
+                self.shapes_with(xi1, site1.as_ref(), hi);
             } else {
                 hi.fill(0.0);
             }
             if rear_moves {
-                self.shapes_at(x0, lo);
+                self.shapes_with(xi0, site0.as_ref(), lo);
             } else {
                 lo.fill(0.0);
             }

@@ -48,6 +48,11 @@ pub(super) enum Surface<'a> {
 pub(super) struct Coupled<'a> {
     pub(super) basis: &'a ModalBasis,
     pub(super) car: CarDynamics,
+    /// Each row a of the car's M⁻¹K and M⁻¹C as its nonzero columns (b, K_ab, C_ab), b
+    /// ascending: the right-hand side's car terms without testing the zeros at every call.
+    car_rows: Vec<Vec<(usize, f64, f64)>>,
+    /// Each frame's vehicle degree of freedom (`frame_dof`).
+    frame_dofs: Vec<usize>,
     /// Modes a slot, slots, frames a car, cars.
     pub(super) n: usize,
     pub(super) slots: usize,
@@ -148,13 +153,29 @@ impl<'a> Coupled<'a> {
             Slots::Behind => ((loaded / unit_m).ceil() as usize + 1, -unit_m),
             Slots::Line(units) => (units, unit_m),
         };
+        let car = train.car_dynamics();
+        let d = car.dofs;
+        let car_rows = (0..d)
+            .map(|a| {
+                (0..d)
+                    .map(|b| (b, car.minv_k[a * d + b], car.minv_c[a * d + b]))
+                    .filter(|&(_, k, c)| k != 0.0 || c != 0.0)
+                    .collect()
+            })
+            .collect();
+        let frames_per_car = train.frames_per_car();
+        let frame_dofs = (0..train.cars * frames_per_car)
+            .map(|f| (f / frames_per_car) * d + f % frames_per_car)
+            .collect();
         Coupled {
             basis,
-            car: train.car_dynamics(),
+            car,
+            car_rows,
+            frame_dofs,
             n: basis.len(),
             slots,
             slot_start_m,
-            frames_per_car: train.frames_per_car(),
+            frames_per_car,
             cars: train.cars,
             offsets_m: train.magnet_offsets_m(),
             magnet_m: train.magnet_length_m,
@@ -210,7 +231,7 @@ impl<'a> Coupled<'a> {
     }
     /// The vehicle dof of frame f.
     pub(super) fn frame_dof(&self, f: usize) -> usize {
-        (f / self.frames_per_car) * self.car.dofs + f % self.frames_per_car
+        self.frame_dofs[f]
     }
 
     pub(super) fn shapes(&self) -> Shapes {
@@ -568,17 +589,9 @@ impl<'a> Coupled<'a> {
             .zip(y.chunks_exact(d))
             .zip(yd.chunks_exact(d))
         {
-            for (a, r) in dyd.iter_mut().enumerate() {
-                let (kr, cr) = (
-                    &self.car.minv_k[a * d..][..d],
-                    &self.car.minv_c[a * d..][..d],
-                );
+            for (r, row) in dyd.iter_mut().zip(&self.car_rows) {
                 let mut acc = 0.0;
-                for b in 0..d {
-                    let (k, damp) = (kr[b], cr[b]);
-                    if k == 0.0 && damp == 0.0 {
-                        continue;
-                    }
+                for &(b, k, damp) in row {
                     acc -= k * y[b] + damp * yd[b];
                 }
                 *r = acc;
@@ -635,14 +648,10 @@ impl<'a> Coupled<'a> {
     fn car_terms(&self, y: &[f64], yd: &[f64], dyd: &mut [f64], m: usize) {
         let d = self.car.dofs;
         for c in 0..self.cars {
-            for a in 0..d {
+            for (a, nonzero) in self.car_rows.iter().enumerate() {
                 let row = &mut dyd[(c * d + a) * m..][..m];
                 row.fill(0.0);
-                for b in 0..d {
-                    let (k, damp) = (self.car.minv_k[a * d + b], self.car.minv_c[a * d + b]);
-                    if k == 0.0 && damp == 0.0 {
-                        continue;
-                    }
+                for &(b, k, damp) in nonzero {
                     let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
                     for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
                         *r -= k * yv + damp * ydv;
@@ -986,13 +995,13 @@ pub(super) fn time_grid(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::physics::guideway::{Beam, Guideway, Layout, SpanChain};
     use nalgebra::DMatrix;
 
     /// The TR06 train: two cars on four frames, magnets of 6.192 m.
-    fn train() -> MaglevTrain {
+    pub(in super::super) fn train() -> MaglevTrain {
         let (mf, mc) = (8000.0, 29_200.0);
         let share = mf + mc / 4.0;
         let wp = 2.0 * std::f64::consts::PI * 7.0;
@@ -1014,7 +1023,7 @@ mod tests {
     }
 
     /// A chain of the concrete girder's section (EI 2.45e10 N·m², 3750 kg/m), six modes.
-    fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
+    pub(in super::super) fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
         Guideway::from(SpanChain::uniform(
             &spans_m, continuous, 2.45e10, 3750.0, 0.02, 6,
         ))

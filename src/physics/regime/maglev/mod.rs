@@ -7,7 +7,9 @@
 //! it, m = ⌈ℓ_train/U⌉ + 1 for a loaded length ℓ_train and a unit length U. Over one unit of
 //! travel the linear map takes [vehicle; slots 1..m−1] at entry to [vehicle; slots 0..m−2] at
 //! exit (slot m−1 is then behind the train and drops out: its free vibration no longer reaches
-//! the train). Its columns are integrated once, all together, and (I − A) z* = b solved.
+//! the train). Its columns are integrated once, all together, on a grid four times coarser
+//! than the recorded period's, and the recorded grid's own fixed point found from them by the
+//! chord iteration, one column a correction (`steady_entry`).
 //!
 //! The coupled equations (state [y, ẏ, q, q̇] over every slot's modes):
 //! - frame f: the car's M ÿ + C ẏ + K y = −k_p ū_f − c_p ū̇_f on the frame's row
@@ -35,7 +37,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::from_rest::FromRest;
 use super::peaks::{ModalSeries, free_propagator};
-use super::steady::SteadyState;
+use super::steady::{Radius, SteadyState, solve_unit_map};
 use super::{Analysis, check_speed};
 use crate::error::{Result, invalid};
 use crate::physics::System;
@@ -52,6 +54,18 @@ use coupled::{Coupled, Lawson4, Slots, Surface, time_grid};
 use series::{Run, VehicleSeries, record_run, summarise};
 
 pub(super) use spectral::{maglev_rigid_spectral, maglev_spectral};
+
+/// How many times coarser than the recorded period's the unit map's grid is
+/// (`chord_fixed_point`).
+const COARSE_RATIO: usize = 4;
+/// The chord iteration's tolerance on the entry state, on the entry scales (`entry_scales`).
+const CHORD_TOL: f64 = 1e-10;
+/// The least shrinking of a correction the chord iteration accepts from one to the next.
+const CHORD_MIN_GAIN: f64 = 0.25;
+/// The most chord iterations before the fine map is computed instead.
+const CHORD_MAX: usize = 12;
+/// The largest coarse ρ(A) the chord iteration is taken for (`steady_entry`).
+const CHORD_MAX_RADIUS: f64 = 0.95;
 
 /// The most samples × guideway coordinates a run from rest may record (8 bytes each).
 const MAX_LINE_RECORD: usize = 40_000_000;
@@ -92,34 +106,14 @@ fn steady_with_points(
     let cp = coupled(&basis, system, train, speed_m_s, analysis, Slots::Behind);
     let (dt, steps) = time_grid(&cp, train, analysis)?;
 
-    // The unit map's columns: the particular one, then one a component of the entry state,
-    // stored component-major (component i of column c at i·m + c, m = ne + 1).
-    let (d, ne) = (cp.dim(), cp.entry_dim());
-    let m = ne + 1;
-    let mut cols = vec![0.0; d * m];
-    let mut forcing = vec![0.0; m];
-    forcing[0] = 1.0;
-    for j in 0..ne {
-        cols[embed_index(&cp, j) * m + j + 1] = 1.0;
-    }
+    let scales = entry_scales(&cp, system);
     let mut rk = Lawson4::new(&cp);
-    rk.keep_shapes();
-    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
-    for k in 0..steps {
-        rk.step(&cp, k as f64 * dt, dt, &mut cols, &forcing);
-    }
-    let exit = |c: usize| shift(&cp, &(0..d).map(|i| cols[i * m + c]).collect::<Vec<_>>());
-    let mut a = DMatrix::zeros(ne, ne);
-    for j in 0..ne {
-        a.set_column(j, &DVector::from_vec(exit(j + 1)));
-    }
-    let b = DVector::from_vec(exit(0));
-    let (z, rho) = super::steady::solve_unit_map(&a, &b)?;
+    let (a, z, rho) = steady_entry(&cp, &mut rk, &scales, dt, steps)?;
     let start = entry_from_rest(&cp, &mut rk, dt, steps);
-    let units_to_settle = cp.slots - 1 + units_to_settle(&cp, system, &a, &z, start);
+    let units_to_settle = cp.slots - 1 + units_to_settle(&a, &z, start, &scales);
 
     // The steady period itself, recorded.
-    let mut x = vec![0.0; d];
+    let mut x = vec![0.0; cp.dim()];
     for (j, zj) in z.iter().enumerate() {
         x[embed_index(&cp, j)] = *zj;
     }
@@ -336,6 +330,137 @@ fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
     e
 }
 
+/// The unit map A and its particular column b on the grid of `steps` steps of `dt` over one
+/// unit, stepped by `rk`: the particular column and one a component of the entry state, stepped side by side
+/// (component-major: component i of column c at i·m + c, m = N + 1), then shifted to the
+/// next entry (`shift`).
+fn unit_map(
+    cp: &Coupled<'_>,
+    rk: &mut Lawson4,
+    dt: f64,
+    steps: usize,
+) -> (DMatrix<f64>, DVector<f64>) {
+    let (d, ne) = (cp.dim(), cp.entry_dim());
+    let m = ne + 1;
+    let mut cols = vec![0.0; d * m];
+    let mut forcing = vec![0.0; m];
+    forcing[0] = 1.0;
+    for j in 0..ne {
+        cols[embed_index(cp, j) * m + j + 1] = 1.0;
+    }
+    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+    for k in 0..steps {
+        rk.step(cp, k as f64 * dt, dt, &mut cols, &forcing);
+    }
+    let exit = |c: usize| shift(cp, &(0..d).map(|i| cols[i * m + c]).collect::<Vec<_>>());
+    let mut a = DMatrix::zeros(ne, ne);
+    for j in 0..ne {
+        a.set_column(j, &DVector::from_vec(exit(j + 1)));
+    }
+    (a, DVector::from_vec(exit(0)))
+}
+
+/// The steady state's entry z* on the grid of `steps` steps of `dt`, with the unit map that
+/// stands for A in `units_to_settle` and ρ(A). The map is integrated on a grid `COARSE_RATIO`
+/// times coarser and z* found on the fine grid by the chord iteration on it
+/// (`chord_fixed_point`), one column a correction; where the coarse map's ρ is not below
+/// `CHORD_MAX_RADIUS` (near 1 the coarse map's error could decide whether a steady state
+/// exists) or the iteration does not settle, the fine map is integrated and solved directly.
+/// Either way `rk`'s tape keeps the fine grid's shapes.
+fn steady_entry(
+    cp: &Coupled<'_>,
+    rk: &mut Lawson4,
+    scales: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(DMatrix<f64>, DVector<f64>, Radius)> {
+    rk.keep_shapes();
+    let coarse = steps.div_ceil(COARSE_RATIO);
+    let dt_coarse = cp.unit_m / cp.v / coarse as f64;
+    let (a_c, b_c) = unit_map(cp, &mut Lawson4::new(cp), dt_coarse, coarse);
+    if let Ok((z_c, rho)) = solve_unit_map(&a_c, &b_c)
+        && !rho.upper_bound
+        && rho.value < CHORD_MAX_RADIUS
+    {
+        if let Some(z) = chord_fixed_point(cp, rk, &a_c, z_c, scales, (dt, steps)) {
+            return Ok((a_c, z, rho));
+        }
+        rk.replay();
+    }
+    let (a, b) = unit_map(cp, rk, dt, steps);
+    let (z, rho) = solve_unit_map(&a, &b)?;
+    Ok((a, z, rho))
+}
+
+/// The fine grid's unit map F(z) = A z + b applied to z: one column stepped over the unit
+/// from the entry z, its exit as the next entry. The first call keeps its shapes on `rk`'s
+/// tape and every later one replays them.
+fn fine_exit(
+    cp: &Coupled<'_>,
+    rk: &mut Lawson4,
+    z: &DVector<f64>,
+    dt: f64,
+    steps: usize,
+) -> DVector<f64> {
+    let mut x = vec![0.0; cp.dim()];
+    for (j, zj) in z.iter().enumerate() {
+        x[embed_index(cp, j)] = *zj;
+    }
+    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+    for k in 0..steps {
+        rk.step(cp, k as f64 * dt, dt, &mut x, &[1.0]);
+    }
+    DVector::from_vec(shift(cp, &x))
+}
+
+/// The fine grid's fixed point z* = F(z*) by the chord (simplified Newton) iteration on the
+/// coarse map: z ← z + (I − A_c)⁻¹ (F(z) − z), from the coarse fixed point `z`. Its error
+/// contracts by about ‖(I − A_c)⁻¹ (A − A_c)‖ an iteration, of the order of RK4's error on
+/// the coarse grid (corrections shrank 6e-4- to 1e-10-fold an iteration for the shipped train
+/// on the 3-span chain and the single span at 50 and 400 km/h), and each correction costs one
+/// column where the fine map costs 1 + N. It stops once the next correction is expected below `CHORD_TOL` on the entry
+/// scales (ten times the last correction times the gain seen over it); None where a
+/// correction fails to shrink by `CHORD_MIN_GAIN` or `CHORD_MAX` do not settle it.
+fn chord_fixed_point(
+    cp: &Coupled<'_>,
+    rk: &mut Lawson4,
+    a_coarse: &DMatrix<f64>,
+    mut z: DVector<f64>,
+    scales: &[f64],
+    (dt, steps): (f64, usize),
+) -> Option<DVector<f64>> {
+    let n = z.len();
+    let lu = (DMatrix::identity(n, n) - a_coarse).lu();
+    let mut last = f64::INFINITY;
+    for k in 0..CHORD_MAX {
+        // The first run keeps its shapes (`rk` keeps them on entry) and the later ones replay
+        // them.
+        if k > 0 {
+            rk.replay();
+        }
+        let residual = fine_exit(cp, rk, &z, dt, steps) - &z;
+        let dz = lu.solve(&residual)?;
+        let size = scaled_norm(&dz, scales);
+        z += dz;
+        let gain = if last.is_finite() {
+            size / last
+        } else {
+            CHORD_MIN_GAIN
+        };
+        if !(size.is_finite() && gain <= CHORD_MIN_GAIN) {
+            return None;
+        }
+        // The next correction as this one times the last gain, ten times over: a gain read
+        // from two corrections can understate the next (5-fold on the single span at
+        // 400 km/h, where the first correction's error was in other directions).
+        if 10.0 * size * gain <= CHORD_TOL || size == 0.0 {
+            return Some(z);
+        }
+        last = size;
+    }
+    None
+}
+
 /// The entry state on reaching unit m − 1 from rest: the train approaches on rigid ground in
 /// static equilibrium and its front reaches unit 0 at t = 0 (as `maglev_from_rest`). Unit m − 1
 /// is the first whose entry has the whole train on the line, so from there on the unit map
@@ -365,27 +490,19 @@ fn entry_from_rest(cp: &Coupled<'_>, rk: &mut Lawson4, dt: f64, steps: usize) ->
     entry
 }
 
-/// Units from the entry state `start` until the entry state is within 1e-4 of z*, each
-/// component scaled: vehicle displacements by y_m, velocities by y_m ω_1; a mode's q by
-/// y_m/ψ_max (y_m √M_n) and q̇ by that times ω_1.
-fn units_to_settle(
-    cp: &Coupled<'_>,
-    system: &System,
-    a: &DMatrix<f64>,
-    z: &DVector<f64>,
-    start: Vec<f64>,
-) -> usize {
+/// Each entry component's scale: vehicle displacements y_m, velocities y_m ω_1; a mode's q
+/// y_m/ψ_max (y_m √M_n) and q̇ that times ω_1 (y_m the reference deflection, ω_1 the first
+/// mode's circular frequency).
+fn entry_scales(cp: &Coupled<'_>, system: &System) -> Vec<f64> {
     let ym = system.reference_deflection_m().unwrap_or(1e-3);
     let w1 = system
         .guideway
         .first_omega_rad_s()
         .unwrap_or(2.0 * std::f64::consts::PI);
-    let nd = cp.nd();
+    let (nd, v, g) = (cp.nd(), 2 * cp.nd(), cp.n * (cp.slots - 1));
     let mode_scale = |k: usize| ym / cp.basis.modes[k].amplitude;
-    let scales: Vec<f64> = (0..z.len())
+    (0..cp.entry_dim())
         .map(|j| {
-            let v = 2 * nd;
-            let g = cp.n * (cp.slots - 1);
             if j < nd {
                 ym
             } else if j < v {
@@ -396,17 +513,23 @@ fn units_to_settle(
                 mode_scale((j - v - g) % cp.n) * w1
             }
         })
-        .collect();
-    let mut e = DVector::from_vec(start) - z;
-    let mut k = 0;
-    while e
-        .iter()
-        .zip(&scales)
+        .collect()
+}
+
+/// The largest component of `e` on its scale.
+fn scaled_norm(e: &DVector<f64>, scales: &[f64]) -> f64 {
+    e.iter()
+        .zip(scales)
         .map(|(x, s)| (x / s).abs())
         .fold(0.0, f64::max)
-        > 1e-4
-        && k < 20_000
-    {
+}
+
+/// Units from the entry state `start` until the entry state is within 1e-4 of z*, each
+/// component on its scale (`entry_scales`), by the unit map `a`.
+fn units_to_settle(a: &DMatrix<f64>, z: &DVector<f64>, start: Vec<f64>, scales: &[f64]) -> usize {
+    let mut e = DVector::from_vec(start) - z;
+    let mut k = 0;
+    while scaled_norm(&e, scales) > 1e-4 && k < 20_000 {
         e = a * e;
         k += 1;
     }
@@ -452,4 +575,66 @@ fn unit_history<'b>(
     }
     let t_s: Vec<f64> = (0..q.len() / n.max(1)).map(|k| k as f64 * dt).collect();
     ModalSeries::new(cp.basis, q, t_s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::coupled::tests::{concrete_chain, train};
+    use super::*;
+    use crate::physics::guideway::{Beam, Guideway, Layout};
+    use crate::physics::vehicle::Vehicle;
+
+    #[test]
+    fn the_chord_iterations_entry_is_the_fine_maps_fixed_point() {
+        // The TR06 train of the tests in `coupled`, on the 3-span chain and the single span,
+        // against the route the chord iteration replaced: the fine map's 37 columns (49 on
+        // the single span of four modes) integrated on the recorded period's own grid and
+        // (I − A) z = b solved directly.
+        // The chord iteration stops once its next correction is expected below 1e-10 on the
+        // entry scales, so its z* is within 1e-9 of that solve (the margin is the
+        // expectation's: the next correction is estimated from the last two). The coarse map's
+        // ρ, which the steady state reports, is held to 1e-4 of the fine map's: a settling
+        // count ln(1e-4)/ln ρ then moves by under 0.02 of a unit at these ρ (≤ 0.76).
+        let chain = concrete_chain(vec![24.858; 3], true);
+        let span = Guideway::from(
+            Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4).unwrap(),
+        );
+        let t = train();
+        let a = Analysis::default();
+        for g in [chain, span] {
+            let system = System::new(g, Vehicle::MaglevTrain(t.clone()));
+            let basis = system.guideway.modal_basis().unwrap();
+            for kmh in [50.0, 400.0] {
+                let v = kmh / 3.6;
+                let cp = coupled(&basis, &system, &t, v, &a, Slots::Behind);
+                let (dt, steps) = time_grid(&cp, &t, &a).unwrap();
+                let scales = entry_scales(&cp, &system);
+                let coarse = steps.div_ceil(COARSE_RATIO);
+                let dt_c = cp.unit_m / cp.v / coarse as f64;
+                let (a_c, b_c) = unit_map(&cp, &mut Lawson4::new(&cp), dt_c, coarse);
+                let (z_c, rho_c) = solve_unit_map(&a_c, &b_c).unwrap();
+                let mut rk = Lawson4::new(&cp);
+                rk.keep_shapes();
+                let z = chord_fixed_point(&cp, &mut rk, &a_c, z_c.clone(), &scales, (dt, steps))
+                    .expect("the chord iteration settles");
+                let (a_f, b_f) = unit_map(&cp, &mut Lawson4::new(&cp), dt, steps);
+                let (z_f, rho_f) = solve_unit_map(&a_f, &b_f).unwrap();
+                let off = scaled_norm(&(&z - &z_f), &scales);
+                assert!(off < 1e-9, "{kmh} km/h: z* off by {off:e}");
+                // The coarse fixed point itself is not the fine one: the iteration does work.
+                let coarse_off = scaled_norm(&(&z_c - &z_f), &scales);
+                assert!(
+                    coarse_off > 1e3 * off,
+                    "{kmh} km/h: {coarse_off:e} against {off:e}"
+                );
+                let drho = (rho_c.value - rho_f.value).abs() / rho_f.value;
+                assert!(
+                    drho < 1e-4,
+                    "{kmh} km/h: ρ {} against {}",
+                    rho_c.value,
+                    rho_f.value
+                );
+            }
+        }
+    }
 }
