@@ -508,6 +508,7 @@ impl<'a> Coupled<'a> {
     /// `rec` records column 0's frame outputs. Each column's arithmetic is the one-column
     /// sum in the same order, so the columns run side by side on the vector units without
     /// changing a bit of any of them.
+    #[inline(always)]
     pub(super) fn rhs(
         &self,
         sh: &Shapes,
@@ -551,6 +552,7 @@ impl<'a> Coupled<'a> {
     /// once its ẏ part is set (dy = ẏ) and its q̇ and q̈ parts cleared: q̇ and the modes' own
     /// −2ζω q̇ − ω² q are L's.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     fn split<'x>(
         &self,
         x: &'x [f64],
@@ -573,6 +575,7 @@ impl<'a> Coupled<'a> {
     /// `rhs` for one column (the recorded runs and the approach from rest), by the same
     /// arithmetic in the same order, so bit for bit the same, without the columns' loops and
     /// slices, which cost more than the sums at m = 1.
+    #[inline(always)]
     fn rhs_one(
         &self,
         sh: &Shapes,
@@ -632,6 +635,7 @@ impl<'a> Coupled<'a> {
     /// Frame f's irregularity over the slots its magnet is on: the mean y0 and its total
     /// rate v dȳ0/dx. It is forcing (a column's share scales it, as it does the weight),
     /// added to ū and ū̇ after their modal sums in both `rhs` paths alike.
+    #[inline(always)]
     fn surface_sum(&self, sh: &Shapes, f: usize) -> [f64; 2] {
         let (j0, j1) = sh.on[f];
         let (mut r, mut rate) = (0.0, 0.0);
@@ -645,6 +649,7 @@ impl<'a> Coupled<'a> {
     }
 
     /// ÿ's own part, −M⁻¹(K y + C ẏ), car by car, into `dyd` (m columns component-major).
+    #[inline(always)]
     fn car_terms(&self, y: &[f64], yd: &[f64], dyd: &mut [f64], m: usize) {
         let d = self.car.dofs;
         for c in 0..self.cars {
@@ -665,6 +670,7 @@ impl<'a> Coupled<'a> {
     /// ū̇ = Σ ψ̄ q̇ + v Σ ψ̄' q over the slots it is on, the suspension's input −k_p ū − c_p ū̇
     /// to the frame, and the force it puts on the guideway (the static load scaled by the
     /// column's forcing, with the suspension's dynamic force when coupled), into `w`.
+    #[inline(always)]
     fn magnet(
         &self,
         sh: &Shapes,
@@ -873,6 +879,7 @@ impl Lawson4 {
 
     /// x ← E(h/2) x for m columns component-major: every slot's modes carried freely over
     /// half a step.
+    #[inline(always)]
     fn carry(cp: &Coupled<'_>, half: &[[f64; 4]], x: &mut [f64], m: usize) {
         let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
         if n == 0 {
@@ -911,6 +918,29 @@ impl Lawson4 {
         cols: &mut [f64],
         forcing: &[f64],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `step_avx2` needs AVX2 alone, and this CPU has it (detected above).
+            unsafe { self.step_avx2(cp, t, h, cols, forcing) };
+            return;
+        }
+        self.step_body(cp, t, h, cols, forcing);
+    }
+
+    /// `step_body` compiled for AVX2 as well as the baseline x86-64 the crate is built for:
+    /// the same operations, the columns' loops four lanes wide instead of two. Every result
+    /// is bit for bit the baseline's (no operation is fused or reordered; only the vectors
+    /// widen), so the choice is the CPU's alone.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self, cp: &Coupled<'_>, t: f64, h: f64, cols: &mut [f64], forcing: &[f64]) {
+        self.step_body(cp, t, h, cols, forcing);
+    }
+
+    /// `step`'s arithmetic, inlined into each of its builds with the right-hand side and the
+    /// modes' propagation.
+    #[inline(always)]
+    fn step_body(&mut self, cp: &Coupled<'_>, t: f64, h: f64, cols: &mut [f64], forcing: &[f64]) {
         if self.half_step_s != h {
             self.half = cp
                 .basis
@@ -1022,11 +1052,74 @@ pub(super) mod tests {
         }
     }
 
+    /// The coupled equations of `t` at 400 km/h (111.1 m/s) on a level `basis`, the steady
+    /// state's slots.
+    fn level_behind<'a>(basis: &'a ModalBasis, t: &MaglevTrain) -> Coupled<'a> {
+        Coupled::new(
+            basis,
+            t,
+            111.1,
+            Coupling::Coupled,
+            Slots::Behind,
+            Surface::Level,
+        )
+    }
+
     /// A chain of the concrete girder's section (EI 2.45e10 N·m², 3750 kg/m), six modes.
     pub(in super::super) fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
         Guideway::from(SpanChain::uniform(
             &spans_m, continuous, 2.45e10, 3750.0, 0.02, 6,
         ))
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_step_gives_the_baseline_steps_bits() {
+        // `step` takes its AVX2 build where the CPU has it; the baseline build is
+        // `step_body` called here directly. Both step the same 37 columns (each with its own
+        // start, the particular one forced) over a tenth of a unit on the 3-span chain, and
+        // every value must be the same, bit for bit. On a CPU without AVX2 the AVX2 build is
+        // never taken, and the test says so rather than compare a build with itself.
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: step takes the baseline build alone");
+            return;
+        }
+        let g = concrete_chain(vec![24.858; 3], true);
+        let basis = g.modal_basis().unwrap();
+        let t = train();
+        let cp = level_behind(&basis, &t);
+        let (d, m) = (cp.dim(), cp.entry_dim() + 1);
+        let mut forcing = vec![0.0; m];
+        forcing[0] = 1.0;
+        let start: Vec<f64> = (0..d * m)
+            .map(|i| 1e-3 * ((i * 7919 % 1009) as f64 / 1009.0 - 0.5))
+            .collect();
+        let dt = cp.unit_m / cp.v / 400.0;
+        let run = |avx2: bool, start: &[f64], forcing: &[f64]| {
+            let mut rk = Lawson4::new(&cp);
+            cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+            let mut x = start.to_vec();
+            for k in 0..40 {
+                let t = k as f64 * dt;
+                if avx2 {
+                    rk.step(&cp, t, dt, &mut x, forcing);
+                } else {
+                    rk.step_body(&cp, t, dt, &mut x, forcing);
+                }
+            }
+            x
+        };
+        // The columns side by side, and one column alone (`rhs_one`'s path).
+        for (start, forcing) in [(&start[..], &forcing[..]), (&start[..d], &[1.0][..])] {
+            let (wide, base) = (run(true, start, forcing), run(false, start, forcing));
+            assert!(wide != start, "nothing was stepped");
+            for (i, (a, b)) in wide.iter().zip(&base).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits(),
+                    "component {i}: {a:e} against {b:e}"
+                );
+            }
+        }
     }
 
     #[test]
@@ -1042,14 +1135,7 @@ pub(super) mod tests {
         for (continuous, supports) in [(false, vec![0.0, 24.768, 49.536]), (true, vec![0.0])] {
             let chain = concrete_chain(vec![24.768, 24.768, 31.0], continuous);
             let basis = chain.modal_basis().unwrap();
-            let cp = Coupled::new(
-                &basis,
-                &t,
-                111.1,
-                Coupling::Coupled,
-                Slots::Behind,
-                Surface::Level,
-            );
+            let cp = level_behind(&basis, &t);
             assert_eq!(cp.corner_supports_m, supports);
             let (u, start) = (cp.unit_m, 3.7);
             let cuts: Vec<f64> = (0..=397)
@@ -1105,14 +1191,7 @@ pub(super) mod tests {
         let t = train();
         for g in [chain, span] {
             let basis = g.modal_basis().unwrap();
-            let cp = Coupled::new(
-                &basis,
-                &t,
-                111.1,
-                Coupling::Coupled,
-                Slots::Behind,
-                Surface::Level,
-            );
+            let cp = level_behind(&basis, &t);
             let sampled = cp.coupling_trace();
             let (ng, mut sh) = (cp.ng(), cp.shapes());
             let (mut dense, mut top) = (0.0f64, 0.0f64);

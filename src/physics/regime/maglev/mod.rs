@@ -108,8 +108,7 @@ fn steady_with_points(
 
     let scales = entry_scales(&cp, system);
     let mut rk = Lawson4::new(&cp);
-    let (a, z, rho) = steady_entry(&cp, &mut rk, &scales, dt, steps)?;
-    let start = entry_from_rest(&cp, &mut rk, dt, steps);
+    let SteadyEntry { a, z, rho, start } = steady_entry(&cp, &mut rk, &scales, dt, steps)?;
     let units_to_settle = cp.slots - 1 + units_to_settle(&a, &z, start, &scales);
 
     // The steady period itself, recorded.
@@ -361,40 +360,66 @@ fn unit_map(
 }
 
 /// The steady state's entry z* on the grid of `steps` steps of `dt`, with the unit map that
-/// stands for A in `units_to_settle` and ρ(A). The map is integrated on a grid `COARSE_RATIO`
-/// times coarser and z* found on the fine grid by the chord iteration on it
-/// (`chord_fixed_point`), one column a correction; where the coarse map's ρ is not below
-/// `CHORD_MAX_RADIUS` (near 1 the coarse map's error could decide whether a steady state
-/// exists) or the iteration does not settle, the fine map is integrated and solved directly.
-/// Either way `rk`'s tape keeps the fine grid's shapes.
+/// stands for A in `units_to_settle` and ρ(A), and the approach's entry on that map's grid
+/// (`entry_from_rest`). The map is integrated on a grid `COARSE_RATIO` times coarser and z*
+/// found on the fine grid by the chord iteration on it (`chord_fixed_point`), one column a
+/// correction; where the coarse map's ρ is not below `CHORD_MAX_RADIUS` (near 1 the coarse
+/// map's error could decide whether a steady state exists) or the iteration does not settle,
+/// the fine map is integrated and solved directly. Either way `rk`'s tape keeps the fine
+/// grid's shapes.
 fn steady_entry(
     cp: &Coupled<'_>,
     rk: &mut Lawson4,
     scales: &[f64],
     dt: f64,
     steps: usize,
-) -> Result<(DMatrix<f64>, DVector<f64>, Radius)> {
+) -> Result<SteadyEntry> {
     rk.keep_shapes();
     let coarse = steps.div_ceil(COARSE_RATIO);
     let dt_coarse = cp.unit_m / cp.v / coarse as f64;
-    let (a_c, b_c) = unit_map(cp, &mut Lawson4::new(cp), dt_coarse, coarse);
+    let mut rk_coarse = Lawson4::new(cp);
+    rk_coarse.keep_shapes();
+    let (a_c, b_c) = unit_map(cp, &mut rk_coarse, dt_coarse, coarse);
     if let Ok((z_c, rho)) = solve_unit_map(&a_c, &b_c)
         && !rho.upper_bound
         && rho.value < CHORD_MAX_RADIUS
     {
         if let Some(z) = chord_fixed_point(cp, rk, &a_c, z_c, scales, (dt, steps)) {
-            return Ok((a_c, z, rho));
+            return Ok(SteadyEntry {
+                start: entry_from_rest(cp, &mut rk_coarse, dt_coarse, coarse),
+                a: a_c,
+                z,
+                rho,
+            });
         }
         rk.replay();
     }
     let (a, b) = unit_map(cp, rk, dt, steps);
     let (z, rho) = solve_unit_map(&a, &b)?;
-    Ok((a, z, rho))
+    Ok(SteadyEntry {
+        start: entry_from_rest(cp, rk, dt, steps),
+        a,
+        z,
+        rho,
+    })
+}
+
+/// `steady_entry`'s answer.
+struct SteadyEntry {
+    /// The unit map A: the coarse grid's, or the fine one's where the chord iteration was not
+    /// taken.
+    a: DMatrix<f64>,
+    /// The fine grid's fixed point z*.
+    z: DVector<f64>,
+    /// ρ(A).
+    rho: Radius,
+    /// The entry on reaching unit m − 1 from rest, stepped on A's grid.
+    start: Vec<f64>,
 }
 
 /// The fine grid's unit map F(z) = A z + b applied to z: one column stepped over the unit
-/// from the entry z, its exit as the next entry. The first call keeps its shapes on `rk`'s
-/// tape and every later one replays them.
+/// from the entry z, its exit as the next entry, with the shapes `rk`'s tape keeps or
+/// replays.
 fn fine_exit(
     cp: &Coupled<'_>,
     rk: &mut Lawson4,
