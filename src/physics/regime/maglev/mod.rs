@@ -330,9 +330,9 @@ fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
 }
 
 /// The unit map A and its particular column b on the grid of `steps` steps of `dt` over one
-/// unit, stepped by `rk`: the particular column and one a component of the entry state, stepped side by side
-/// (component-major: component i of column c at i·m + c, m = N + 1), then shifted to the
-/// next entry (`shift`).
+/// unit, stepped by `rk`: the particular column and one a component of the entry state,
+/// side by side (component-major: component i of column c at i·m + c, m = N + 1), then
+/// shifted to the next entry (`shift`).
 fn unit_map(
     cp: &Coupled<'_>,
     rk: &mut Lawson4,
@@ -443,9 +443,10 @@ fn fine_exit(
 /// contracts by about ‖(I − A_c)⁻¹ (A − A_c)‖ an iteration, of the order of RK4's error on
 /// the coarse grid (corrections shrank 6e-4- to 1e-10-fold an iteration for the shipped train
 /// on the 3-span chain and the single span at 50 and 400 km/h), and each correction costs one
-/// column where the fine map costs 1 + N. It stops once the next correction is expected below `CHORD_TOL` on the entry
-/// scales (ten times the last correction times the gain seen over it); None where a
-/// correction fails to shrink by `CHORD_MIN_GAIN` or `CHORD_MAX` do not settle it.
+/// column where the fine map costs 1 + N. It stops once the next correction is expected
+/// below `CHORD_TOL` on the entry scales (ten times the last correction times the gain seen
+/// over it); None where a correction fails to shrink by `CHORD_MIN_GAIN` or `CHORD_MAX` do
+/// not settle it.
 fn chord_fixed_point(
     cp: &Coupled<'_>,
     rk: &mut Lawson4,
