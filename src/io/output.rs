@@ -211,7 +211,8 @@ pub struct CaseSummary {
     /// The largest downward deflection at each span's midspan, in the unit's order; null on a
     /// rigid guideway and where a case has no peaks (spectral).
     pub span_midspan_deflection_max_m: Option<Vec<f64>>,
-    /// Steady state: spectral radius of the unit-to-unit map.
+    /// Steady state: spectral radius of the unit-to-unit map (a maglev train's on the map's
+    /// coarse grid, docs/model.md §12).
     pub contraction_factor: Option<f64>,
     /// Steady state: true where `contraction_factor` is an upper bound of the radius
     /// (Gelfand's), not the radius itself.

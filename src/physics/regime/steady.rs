@@ -22,7 +22,9 @@ pub struct SteadyState {
     pub entry_state: Vec<f64>,
     /// Spectral radius of the unit-to-unit map: the factor by which a disturbance of the
     /// entry state shrinks per unit crossed (an upper bound where
-    /// `contraction_factor_is_upper_bound`).
+    /// `contraction_factor_is_upper_bound`). A maglev train's is the map's on its grid four
+    /// times coarser than the recorded period's (docs/model.md §12), within 1e-4 of the
+    /// recorded grid's own.
     pub contraction_factor: f64,
     /// True where no eigenvalue solver settled on the unit map and `contraction_factor` is
     /// Gelfand's upper bound ‖A^512‖^(1/512) instead of ρ(A) itself.
