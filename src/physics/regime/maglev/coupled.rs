@@ -1065,6 +1065,18 @@ pub(super) mod tests {
         )
     }
 
+    /// The 3-span continuous concrete chain (six modes) and the single concrete span (four
+    /// modes) of 24.858 m the train's tests run on.
+    pub(in super::super) fn chain_and_span() -> [Guideway; 2] {
+        [
+            concrete_chain(vec![24.858; 3], true),
+            Guideway::from(
+                Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4)
+                    .unwrap(),
+            ),
+        ]
+    }
+
     /// A chain of the concrete girder's section (EI 2.45e10 N·m², 3750 kg/m), six modes.
     pub(in super::super) fn concrete_chain(spans_m: Vec<f64>, continuous: bool) -> Guideway {
         Guideway::from(SpanChain::uniform(
@@ -1184,12 +1196,8 @@ pub(super) mod tests {
         // (every slot's modes) at 2048 positions: the sampled trace within 3 % of the densely
         // sampled one (3 % on g is at most 3 % on the rate) and never above it, and above G's
         // largest eigenvalue at every position.
-        let chain = concrete_chain(vec![24.858; 3], true);
-        let span = Guideway::from(
-            Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4).unwrap(),
-        );
         let t = train();
-        for g in [chain, span] {
+        for g in chain_and_span() {
             let basis = g.modal_basis().unwrap();
             let cp = level_behind(&basis, &t);
             let sampled = cp.coupling_trace();

@@ -347,10 +347,7 @@ fn unit_map(
     for j in 0..ne {
         cols[embed_index(cp, j) * m + j + 1] = 1.0;
     }
-    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
-    for k in 0..steps {
-        rk.step(cp, k as f64 * dt, dt, &mut cols, &forcing);
-    }
+    step_unit(cp, rk, &mut cols, &forcing, dt, steps);
     let exit = |c: usize| shift(cp, &(0..d).map(|i| cols[i * m + c]).collect::<Vec<_>>());
     let mut a = DMatrix::zeros(ne, ne);
     for j in 0..ne {
@@ -431,11 +428,24 @@ fn fine_exit(
     for (j, zj) in z.iter().enumerate() {
         x[embed_index(cp, j)] = *zj;
     }
+    step_unit(cp, rk, &mut x, &[1.0], dt, steps);
+    DVector::from_vec(shift(cp, &x))
+}
+
+/// The columns `cols` (with their `forcing`, as `Lawson4::step`) stepped over one unit from
+/// the first magnet's entry: `steps` steps of `dt`, the start shapes set first.
+fn step_unit(
+    cp: &Coupled<'_>,
+    rk: &mut Lawson4,
+    cols: &mut [f64],
+    forcing: &[f64],
+    dt: f64,
+    steps: usize,
+) {
     cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
     for k in 0..steps {
-        rk.step(cp, k as f64 * dt, dt, &mut x, &[1.0]);
+        rk.step(cp, k as f64 * dt, dt, cols, forcing);
     }
-    DVector::from_vec(shift(cp, &x))
 }
 
 /// The fine grid's fixed point z* = F(z*) by the chord (simplified Newton) iteration on the
@@ -605,9 +615,8 @@ fn unit_history<'b>(
 
 #[cfg(test)]
 mod tests {
-    use super::coupled::tests::{concrete_chain, train};
+    use super::coupled::tests::{chain_and_span, train};
     use super::*;
-    use crate::physics::guideway::{Beam, Guideway, Layout};
     use crate::physics::vehicle::Vehicle;
 
     #[test]
@@ -621,13 +630,9 @@ mod tests {
         // expectation's: the next correction is estimated from the last two). The coarse map's
         // ρ, which the steady state reports, is held to 1e-4 of the fine map's: a settling
         // count ln(1e-4)/ln ρ then moves by under 0.02 of a unit at these ρ (≤ 0.76).
-        let chain = concrete_chain(vec![24.858; 3], true);
-        let span = Guideway::from(
-            Beam::from_first_frequency(Layout::SingleSpan, 24.858, 3752.5, 6.5, 0.02, 4).unwrap(),
-        );
         let t = train();
         let a = Analysis::default();
-        for g in [chain, span] {
+        for g in chain_and_span() {
             let system = System::new(g, Vehicle::MaglevTrain(t.clone()));
             let basis = system.guideway.modal_basis().unwrap();
             for kmh in [50.0, 400.0] {
