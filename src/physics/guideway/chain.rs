@@ -366,6 +366,21 @@ impl HermiteShape {
         self.eval_at(&self.site(xi))
     }
 
+    /// Each element's ξ0, shared by every mode of one model.
+    pub(super) fn starts(&self) -> &Arc<[f64]> {
+        &self.starts
+    }
+
+    /// Element e: [ξ0, Δξ, φ0, φ'0, φ1, φ'1].
+    pub(super) fn element(&self, e: usize) -> &[f64; 6] {
+        &self.elements[e]
+    }
+
+    /// ∫₀^ξ0 φ dξ at element e's start.
+    pub(super) fn cumulative(&self, e: usize) -> f64 {
+        self.cumulative[e]
+    }
+
     /// Whether `other`'s elements are this shape's (the modes of one model): a `HermiteSite`
     /// located on one then serves both.
     pub(crate) fn shares_grid(&self, other: &HermiteShape) -> bool {
@@ -424,7 +439,7 @@ fn integrated(e: &[f64; 6], n: &[f64; 4]) -> f64 {
 
 /// ∫₀^t N(τ) dτ, the Hermite basis of an element of length h (in ξ) integrated to the
 /// fraction t of it; times h, the integral in ξ.
-fn integrated_basis(t: f64, h: f64) -> [f64; 4] {
+pub(super) fn integrated_basis(t: f64, h: f64) -> [f64; 4] {
     let (t2, t3, t4) = (t * t, t * t * t, t * t * t * t);
     [
         t - t3 + 0.5 * t4,

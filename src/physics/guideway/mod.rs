@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 mod chain;
 mod fe;
 mod fe_modes;
+mod spread;
 mod statics;
 mod table;
 
@@ -24,6 +25,7 @@ pub use chain::{
     ELEMENTS_PER_HALF_WAVE, HermiteShape, MAX_CHAIN_SPANS, MAX_ELEMENTS_PER_SPAN,
     MIN_ELEMENTS_PER_SPAN, SpanChain,
 };
+pub use spread::SpreadGrid;
 pub use statics::{simply_supported_influence, two_span_static_deflection_m};
 pub use table::ModeTable;
 
@@ -733,6 +735,12 @@ impl ModalBasis {
             (ModeShape::Hermite(h), Some(s)) => h.eval_at(s),
             (shape, _) => shape.eval(xi),
         }
+    }
+
+    /// The modes laid out on their one finite-element grid (a chain's), to evaluate every
+    /// mode at once under a spread load (`SpreadGrid::spread_shapes`); None for other shapes.
+    pub fn spread_grid(&self) -> Option<SpreadGrid> {
+        SpreadGrid::new(self)
     }
 
     /// Each mode's mean ψ̄_n over a load spread uniformly over [front − ℓ, front] (ψ = 0 off

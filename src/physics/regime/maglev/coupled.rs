@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::physics::crossing::{Coupling, MAX_SAMPLES_PER_UNIT};
 use crate::physics::excitation::{Irregularity, Profile, ProfileIntegral};
-use crate::physics::guideway::ModalBasis;
+use crate::physics::guideway::{ModalBasis, SpreadGrid};
 use crate::physics::regime::Analysis;
 use crate::physics::regime::peaks::free_propagator;
 use crate::physics::vehicle::{CarDynamics, MaglevTrain};
@@ -47,6 +47,9 @@ pub(super) enum Surface<'a> {
 /// The train, the unit and the speed, arranged for stepping.
 pub(super) struct Coupled<'a> {
     pub(super) basis: &'a ModalBasis,
+    /// The basis's modes on their one element grid, where they have one (a chain's): the
+    /// magnets' shapes of every mode at once, the same bits as the basis's own.
+    grid: Option<SpreadGrid>,
     pub(super) car: CarDynamics,
     /// Each row a of the car's M⁻¹K and M⁻¹C as its nonzero columns (b, K_ab, C_ab), b
     /// ascending: the right-hand side's car terms without testing the zeros at every call.
@@ -95,7 +98,29 @@ pub(super) struct Shapes {
     scratch: Vec<f64>,
 }
 
+/// `Shapes` as `Coupled::rhs` reads them: borrowed from a `Shapes`, or from a step kept on
+/// `Lawson4`'s tape.
+#[derive(Clone, Copy)]
+pub(super) struct ShapesRef<'s> {
+    mean: &'s [f64],
+    rate: &'s [f64],
+    on: &'s [(usize, usize)],
+    surf: &'s [[f64; 2]],
+    beyond: &'s [[f64; 2]],
+}
+
 impl Shapes {
+    /// These shapes as `rhs` reads them.
+    pub(super) fn view(&self) -> ShapesRef<'_> {
+        ShapesRef {
+            mean: &self.mean,
+            rate: &self.rate,
+            on: &self.on,
+            surf: &self.surf,
+            beyond: &self.beyond,
+        }
+    }
+
     /// Takes every magnet off the slots from `slots` on: those are rigid ground (the approach
     /// of a run from rest), neither deflected by the magnets nor felt by them.
     pub(super) fn keep_slots_below(&mut self, slots: usize) {
@@ -169,6 +194,7 @@ impl<'a> Coupled<'a> {
             .collect();
         Coupled {
             basis,
+            grid: basis.spread_grid(),
             car,
             car_rows,
             frame_dofs,
@@ -259,14 +285,14 @@ impl<'a> Coupled<'a> {
                     continue;
                 }
                 let at = f * ng + j * n;
-                self.basis.spread_shapes(
-                    front,
-                    self.magnet_m,
-                    &mut sh.mean[at..at + n],
-                    Some(&mut sh.rate[at..at + n]),
-                    lo,
-                    hi,
-                );
+                let (mean, rate) = (&mut sh.mean[at..at + n], &mut sh.rate[at..at + n]);
+                match &self.grid {
+                    Some(g) => g.spread_shapes(front, self.magnet_m, mean, Some(rate), lo, hi),
+                    None => {
+                        let b = self.basis;
+                        b.spread_shapes(front, self.magnet_m, mean, Some(rate), lo, hi)
+                    }
+                }
                 if let Some(v) = self.surface_value(j, front) {
                     sh.surf[f * self.slots + j] = v;
                 }
@@ -351,21 +377,27 @@ impl<'a> Coupled<'a> {
         [integral / a, rate / a]
     }
 
-    /// The surface values of `sh` (its `surf`) set afresh for this surface, on the slots each
-    /// magnet is on there, with the first magnet's front `s_m` along its travel: shapes kept
-    /// under one surface (`Lawson4::replay`) then serve another, since the shapes themselves
-    /// do not depend on it.
-    pub(super) fn surface_at(&self, s_m: f64, sh: &mut Shapes) {
+    /// The surface values of shapes (their `surf` and `beyond`, with their `on`) set afresh
+    /// for this surface, on the slots each magnet is on there, with the first magnet's front
+    /// `s_m` along its travel: shapes kept under one surface (`Lawson4::replay`) then serve
+    /// another, since the shapes themselves do not depend on it.
+    fn surface_at(
+        &self,
+        s_m: f64,
+        on: &[(usize, usize)],
+        surf: &mut [[f64; 2]],
+        beyond: &mut [[f64; 2]],
+    ) {
         if matches!(self.surface, Surface::Level) {
             return;
         }
         for (f, &a) in self.offsets_m.iter().enumerate() {
-            let (j0, j1) = sh.on[f];
-            sh.beyond[f] = self.beyond_line(s_m - a);
+            let (j0, j1) = on[f];
+            beyond[f] = self.beyond_line(s_m - a);
             for j in j0..j1 {
                 let front = s_m - j as f64 * self.slot_start_m - a;
                 if let Some(v) = self.surface_value(j, front) {
-                    sh.surf[f * self.slots + j] = v;
+                    surf[f * self.slots + j] = v;
                 }
             }
         }
@@ -507,11 +539,11 @@ impl<'a> Coupled<'a> {
     /// particular column; 0: a homogeneous one). Its vehicle half is the whole of ẏ and ÿ.
     /// `rec` records column 0's frame outputs. Each column's arithmetic is the one-column
     /// sum in the same order, so the columns run side by side on the vector units without
-    /// changing a bit of any of them.
+    /// changing a bit of any of them. `dx` must come zeroed: its q̇ part is left as it is.
     #[inline(always)]
     pub(super) fn rhs(
         &self,
-        sh: &Shapes,
+        sh: ShapesRef<'_>,
         x: &[f64],
         forcing: &[f64],
         dx: &mut [f64],
@@ -549,8 +581,9 @@ impl<'a> Coupled<'a> {
     }
 
     /// The state's parts [y, ẏ, q, q̇] for m columns, and the derivative's ÿ and q̈ parts
-    /// once its ẏ part is set (dy = ẏ) and its q̇ and q̈ parts cleared: q̇ and the modes' own
-    /// −2ζω q̇ − ω² q are L's.
+    /// once its ẏ part is set (dy = ẏ) and its q̈ part cleared: q̇ and the modes' own
+    /// −2ζω q̇ − ω² q are L's. Its q̇ part is N's zero, never written: every derivative
+    /// `rhs` is given starts at zero (`Lawson4`'s stages, the recorded runs' own).
     #[allow(clippy::type_complexity)]
     #[inline(always)]
     fn split<'x>(
@@ -567,7 +600,7 @@ impl<'a> Coupled<'a> {
         let (dyd, drest) = drest.split_at_mut(nd);
         let (dq, dqd) = drest.split_at_mut(ng);
         dy.copy_from_slice(yd);
-        dq.fill(0.0);
+        debug_assert!(dq.iter().all(|&d| d == 0.0), "N has no q̇ part");
         dqd.fill(0.0);
         ([y, yd, q, qd], dyd, dqd)
     }
@@ -578,7 +611,7 @@ impl<'a> Coupled<'a> {
     #[inline(always)]
     fn rhs_one(
         &self,
-        sh: &Shapes,
+        sh: ShapesRef<'_>,
         x: &[f64],
         forcing: f64,
         dx: &mut [f64],
@@ -636,7 +669,7 @@ impl<'a> Coupled<'a> {
     /// rate v dȳ0/dx. It is forcing (a column's share scales it, as it does the weight),
     /// added to ū and ū̇ after their modal sums in both `rhs` paths alike.
     #[inline(always)]
-    fn surface_sum(&self, sh: &Shapes, f: usize) -> [f64; 2] {
+    fn surface_sum(&self, sh: ShapesRef<'_>, f: usize) -> [f64; 2] {
         let (j0, j1) = sh.on[f];
         let (mut r, mut rate) = (0.0, 0.0);
         for s in &sh.surf[f * self.slots + j0..f * self.slots + j1] {
@@ -673,7 +706,7 @@ impl<'a> Coupled<'a> {
     #[inline(always)]
     fn magnet(
         &self,
-        sh: &Shapes,
+        sh: ShapesRef<'_>,
         f: usize,
         (y, yd, q, qd): (&[f64], &[f64], &[f64], &[f64]),
         forcing: &[f64],
@@ -783,11 +816,32 @@ pub(super) struct Lawson4 {
     /// E(h/2) of each mode, for the step `half_step_s` was built for.
     half: Vec<[f64; 4]>,
     half_step_s: f64,
-    pub(super) sh: [Shapes; 3],
-    pub(super) work: Work,
+    /// The start, middle and end shapes of a step computed afresh (`stage_shapes`).
+    sh: [Shapes; 3],
+    /// Where the next step's start shapes are: `sh[0]`, or a kept step's end on the tape.
+    start: Start,
+    work: Work,
     tape: Tape,
     /// The slots from this one on are rigid ground (`Shapes::keep_slots_below`).
     rigid_from: usize,
+}
+
+/// Where `Lawson4`'s start shapes are. A replayed step's shapes are read on the tape where
+/// they are kept, never copied out of it.
+#[derive(Clone, Copy)]
+enum Start {
+    Own,
+    Tape(usize),
+}
+
+impl Start {
+    /// The start shapes: `sh[0]`, or the end of the tape's step i.
+    fn shapes<'s>(self, tape: &'s Tape, sh: &'s [Shapes; 3]) -> ShapesRef<'s> {
+        match (self, tape) {
+            (Start::Tape(i), Tape::Keep(t) | Tape::Replay(t, _)) => t.get(2 * i + 1),
+            _ => sh[0].view(),
+        }
+    }
 }
 
 /// The shapes each step takes at its middle and end, kept from one pass over a grid for the
@@ -796,15 +850,90 @@ pub(super) struct Lawson4 {
 /// the same step: any other is computed afresh.
 enum Tape {
     Off,
-    Keep(Vec<Kept>),
-    Replay(Vec<Kept>, usize),
+    Keep(Kept),
+    Replay(Kept, usize),
 }
 
-/// One step's shapes on the tape, with the step they belong to.
+/// The kept steps' shapes, laid end to end: each step's middle and end (shape 2i and 2i + 1),
+/// every field of each in one array for all (no allocation a step), with the step (t, h)
+/// each belongs to.
+#[derive(Default)]
 struct Kept {
-    t: f64,
-    h: f64,
-    shapes: [Shapes; 2],
+    /// The steps to make room for at the first push.
+    room: usize,
+    steps: Vec<(f64, f64)>,
+    mean: Vec<f64>,
+    rate: Vec<f64>,
+    on: Vec<(usize, usize)>,
+    surf: Vec<[f64; 2]>,
+    beyond: Vec<[f64; 2]>,
+}
+
+impl Kept {
+    /// Keeps step (t, h)'s middle and end shapes.
+    fn push(&mut self, t: f64, h: f64, shapes: [&Shapes; 2]) {
+        if self.steps.is_empty() {
+            let (n, s) = (2 * self.room, shapes[0]);
+            self.steps.reserve(self.room);
+            self.mean.reserve(n * s.mean.len());
+            self.rate.reserve(n * s.rate.len());
+            self.on.reserve(n * s.on.len());
+            self.surf.reserve(n * s.surf.len());
+            self.beyond.reserve(n * s.beyond.len());
+        }
+        self.steps.push((t, h));
+        for s in shapes {
+            self.mean.extend_from_slice(&s.mean);
+            self.rate.extend_from_slice(&s.rate);
+            self.on.extend_from_slice(&s.on);
+            self.surf.extend_from_slice(&s.surf);
+            self.beyond.extend_from_slice(&s.beyond);
+        }
+    }
+
+    /// Whether kept step i is the step (t, h).
+    fn is_step(&self, i: usize, t: f64, h: f64) -> bool {
+        self.steps.get(i) == Some(&(t, h))
+    }
+
+    /// Each shape's length in `mean`, `on` and `surf` (every shape has the same).
+    fn widths(&self) -> [usize; 3] {
+        let shapes = 2 * self.steps.len().max(1);
+        [self.mean.len(), self.on.len(), self.surf.len()].map(|l| l / shapes)
+    }
+
+    /// Kept shape k.
+    fn get(&self, k: usize) -> ShapesRef<'_> {
+        let [w, f, fs] = self.widths();
+        ShapesRef {
+            mean: &self.mean[k * w..][..w],
+            rate: &self.rate[k * w..][..w],
+            on: &self.on[k * f..][..f],
+            surf: &self.surf[k * fs..][..fs],
+            beyond: &self.beyond[k * f..][..f],
+        }
+    }
+
+    /// Kept shape k's surface values set for `cp`'s surface, with the first magnet's front
+    /// `s_m` (`Coupled::surface_at`).
+    fn set_surface(&mut self, cp: &Coupled<'_>, k: usize, s_m: f64) {
+        let [_, f, fs] = self.widths();
+        let (surf, beyond) = (
+            &mut self.surf[k * fs..][..fs],
+            &mut self.beyond[k * f..][..f],
+        );
+        cp.surface_at(s_m, &self.on[k * f..][..f], surf, beyond);
+    }
+
+    /// Kept shape k copied into `sh`.
+    fn copy_into(&self, k: usize, sh: &mut Shapes) {
+        let r = self.get(k);
+        sh.mean.copy_from_slice(r.mean);
+        sh.rate.copy_from_slice(r.rate);
+        sh.on.copy_from_slice(r.on);
+        sh.surf.copy_from_slice(r.surf);
+        sh.beyond.copy_from_slice(r.beyond);
+    }
 }
 
 impl Lawson4 {
@@ -816,6 +945,7 @@ impl Lawson4 {
             half: Vec::new(),
             half_step_s: f64::NAN,
             sh: [cp.shapes(), cp.shapes(), cp.shapes()],
+            start: Start::Own,
             work: Work::default(),
             tape: Tape::Off,
             rigid_from: usize::MAX,
@@ -828,53 +958,91 @@ impl Lawson4 {
         self.rigid_from = slots.unwrap_or(usize::MAX);
     }
 
-    /// Keeps the shapes of the steps that follow, for `replay`.
-    pub(super) fn keep_shapes(&mut self) {
-        self.tape = Tape::Keep(Vec::new());
+    /// Keeps the shapes of the steps that follow, for `replay`: room is made for `steps`
+    /// steps at the first (the tape does not grow by copying itself on a pass of that many).
+    pub(super) fn keep_shapes(&mut self, steps: usize) {
+        self.own_start();
+        self.tape = Tape::Keep(Kept {
+            room: steps,
+            ..Kept::default()
+        });
     }
 
     /// The steps that follow take the kept shapes, from the first kept step on, as long as
     /// they are the same steps (t and h) as those kept; from the first that is not, the
     /// shapes are computed.
     pub(super) fn replay(&mut self) {
+        self.own_start();
         self.tape = match std::mem::replace(&mut self.tape, Tape::Off) {
             Tape::Keep(t) | Tape::Replay(t, _) => Tape::Replay(t, 0),
             Tape::Off => Tape::Off,
         };
     }
 
-    /// The shapes at the step's middle and end (the end's left limit) into `sh[1]`, `sh[2]`.
-    fn stage_shapes(&mut self, cp: &Coupled<'_>, t: f64, h: f64) {
+    /// The start shapes copied off the tape into `sh[0]`, before the tape changes.
+    fn own_start(&mut self) {
+        if let (Start::Tape(i), Tape::Keep(t) | Tape::Replay(t, _)) = (self.start, &self.tape) {
+            t.copy_into(2 * i + 1, &mut self.sh[0]);
+        }
+        self.start = Start::Own;
+    }
+
+    /// The start shapes to be set by the caller (`Coupled::shapes_at`).
+    pub(super) fn start_shapes_mut(&mut self) -> &mut Shapes {
+        self.start = Start::Own;
+        &mut self.sh[0]
+    }
+
+    /// `Coupled::rhs` for one column `x` at the start shapes, with its frame outputs (`dx`
+    /// as `rhs` takes it: zeroed once, then only ever given to `rhs`).
+    pub(super) fn rhs_at_start(
+        &mut self,
+        cp: &Coupled<'_>,
+        x: &[f64],
+        dx: &mut [f64],
+        rec: &mut FrameOutputs,
+    ) {
+        let sh = self.start.shapes(&self.tape, &self.sh);
+        cp.rhs(sh, x, &[1.0], dx, &mut self.work, Some(rec));
+    }
+
+    /// The shapes at the step's middle and end (the end's left limit): the tape's step
+    /// where a kept one is replayed (its index), else computed into `sh[1]` and `sh[2]`
+    /// (None). With slots of rigid ground, replayed shapes are copied out and limited.
+    fn stage_shapes(&mut self, cp: &Coupled<'_>, t: f64, h: f64) -> Option<usize> {
         let [_, mid, end] = &mut self.sh;
-        match &mut self.tape {
-            Tape::Replay(tape, next) if tape.get(*next).is_some_and(|k| k.t == t && k.h == h) => {
-                let [m, e] = &tape[*next].shapes;
-                mid.clone_from(m);
-                end.clone_from(e);
+        let rigid = self.rigid_from != usize::MAX;
+        let replayed = match &mut self.tape {
+            Tape::Replay(tape, next) if tape.is_step(*next, t, h) => {
+                let i = *next;
                 *next += 1;
                 // The kept shapes may have been taken under another surface.
-                cp.surface_at(cp.v * (t + 0.5 * h), mid);
-                cp.surface_at(cp.v * (t + h) - cp.joint_eps_m(), end);
-            }
-            tape => {
-                cp.shapes_at(cp.v * (t + 0.5 * h), mid);
-                cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
-                match tape {
-                    Tape::Keep(kept) => kept.push(Kept {
-                        t,
-                        h,
-                        shapes: [mid.clone(), end.clone()],
-                    }),
-                    // Off the kept grid: the rest is not replayed.
-                    Tape::Replay(..) => *tape = Tape::Off,
-                    Tape::Off => {}
+                tape.set_surface(cp, 2 * i, cp.v * (t + 0.5 * h));
+                tape.set_surface(cp, 2 * i + 1, cp.v * (t + h) - cp.joint_eps_m());
+                if !rigid {
+                    return Some(i);
                 }
+                tape.copy_into(2 * i, mid);
+                tape.copy_into(2 * i + 1, end);
+                true
+            }
+            _ => false,
+        };
+        if !replayed {
+            cp.shapes_at(cp.v * (t + 0.5 * h), mid);
+            cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
+            match &mut self.tape {
+                Tape::Keep(kept) => kept.push(t, h, [mid, end]),
+                // Off the kept grid: the rest is not replayed.
+                tape @ Tape::Replay(..) => *tape = Tape::Off,
+                Tape::Off => {}
             }
         }
-        if self.rigid_from != usize::MAX {
+        if rigid {
             mid.keep_slots_below(self.rigid_from);
             end.keep_slots_below(self.rigid_from);
         }
+        None
     }
 
     /// x ← E(h/2) x for m columns component-major: every slot's modes carried freely over
@@ -907,9 +1075,9 @@ impl Lawson4 {
     }
 
     /// Steps the columns `cols` (m = `forcing.len()` of them, component-major: component i
-    /// of column c at `i·m + c`, each column with its forcing) from t to t + h; the shapes at
-    /// t (their right limit) must be in `sh[0]`, and those at t + h (their left limit,
-    /// `Coupled::joint_eps_m` before) are left there.
+    /// of column c at `i·m + c`, each column with its forcing) from t to t + h; the start
+    /// shapes must be those at t (their right limit), and those at t + h (their left limit,
+    /// `Coupled::joint_eps_m` before) are left as the next start.
     pub(super) fn step(
         &mut self,
         cp: &Coupled<'_>,
@@ -918,13 +1086,33 @@ impl Lawson4 {
         cols: &mut [f64],
         forcing: &[f64],
     ) {
+        self.step_recording(cp, t, h, cols, forcing, None);
+    }
+
+    /// `step`, with column 0's frame outputs at the start taken from the step's first stage
+    /// into `rec` (what `Coupled::rhs` gives with them: the same numbers, without a
+    /// right-hand side of their own); its derivative is then `start_derivative`.
+    pub(super) fn step_recording(
+        &mut self,
+        cp: &Coupled<'_>,
+        t: f64,
+        h: f64,
+        cols: &mut [f64],
+        forcing: &[f64],
+        rec: Option<&mut FrameOutputs>,
+    ) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: `step_avx2` needs AVX2 alone, and this CPU has it (detected above).
-            unsafe { self.step_avx2(cp, t, h, cols, forcing) };
+            unsafe { self.step_avx2(cp, t, h, (cols, forcing), rec) };
             return;
         }
-        self.step_body(cp, t, h, cols, forcing);
+        self.step_body(cp, t, h, (cols, forcing), rec);
+    }
+
+    /// The derivative at the start of the last step (its first stage), every column.
+    pub(super) fn start_derivative(&self) -> &[f64] {
+        &self.k[0]
     }
 
     /// `step_body` compiled for AVX2 as well as the baseline x86-64 the crate is built for:
@@ -933,14 +1121,28 @@ impl Lawson4 {
     /// widen), so the choice is the CPU's alone.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn step_avx2(&mut self, cp: &Coupled<'_>, t: f64, h: f64, cols: &mut [f64], forcing: &[f64]) {
-        self.step_body(cp, t, h, cols, forcing);
+    fn step_avx2(
+        &mut self,
+        cp: &Coupled<'_>,
+        t: f64,
+        h: f64,
+        cols: (&mut [f64], &[f64]),
+        rec: Option<&mut FrameOutputs>,
+    ) {
+        self.step_body(cp, t, h, cols, rec);
     }
 
     /// `step`'s arithmetic, inlined into each of its builds with the right-hand side and the
     /// modes' propagation.
     #[inline(always)]
-    fn step_body(&mut self, cp: &Coupled<'_>, t: f64, h: f64, cols: &mut [f64], forcing: &[f64]) {
+    fn step_body(
+        &mut self,
+        cp: &Coupled<'_>,
+        t: f64,
+        h: f64,
+        (cols, forcing): (&mut [f64], &[f64]),
+        rec: Option<&mut FrameOutputs>,
+    ) {
         if self.half_step_s != h {
             self.half = cp
                 .basis
@@ -951,33 +1153,53 @@ impl Lawson4 {
             self.half_step_s = h;
         }
         let m = forcing.len();
+        // Sized afresh (and zeroed) when the column count changes: the stages' q̇ parts are
+        // never written (`Coupled::split`), and a buffer of another width holds other parts
+        // where this width's q̇ parts are.
         for v in self.k.iter_mut().chain([&mut self.tmp, &mut self.carried]) {
-            v.resize(cols.len(), 0.0);
+            if v.len() != cols.len() {
+                v.clear();
+                v.resize(cols.len(), 0.0);
+            }
         }
-        self.stage_shapes(cp, t, h);
-        let (tmp, ex, e, w) = (&mut self.tmp, &mut self.carried, &self.half, &mut self.work);
-        let [k1, k2, k3, k4] = &mut self.k;
+        let replayed = self.stage_shapes(cp, t, h);
+        let Lawson4 {
+            k: [k1, k2, k3, k4],
+            tmp,
+            carried: ex,
+            half: e,
+            sh,
+            start,
+            work: w,
+            tape,
+            ..
+        } = self;
+        let s0 = start.shapes(tape, sh);
+        let [s1, s2] = match (replayed, &*tape) {
+            (Some(i), Tape::Keep(t) | Tape::Replay(t, _)) => [t.get(2 * i), t.get(2 * i + 1)],
+            _ => [sh[1].view(), sh[2].view()],
+        };
         let x = cols;
-        cp.rhs(&self.sh[0], x, forcing, k1, w, None);
+        cp.rhs(s0, x, forcing, k1, w, rec);
         // k2 at E(h/2)(x + h/2 k1).
         for ((t, x), k) in tmp.iter_mut().zip(&*x).zip(&*k1) {
             *t = x + 0.5 * h * k;
         }
         Self::carry(cp, e, tmp, m);
-        cp.rhs(&self.sh[1], tmp, forcing, k2, w, None);
+        cp.rhs(s1, tmp, forcing, k2, w, None);
         // k3 at E(h/2) x + h/2 k2.
         ex.copy_from_slice(x);
         Self::carry(cp, e, ex, m);
         for ((t, x), k) in tmp.iter_mut().zip(&*ex).zip(&*k2) {
             *t = x + 0.5 * h * k;
         }
-        cp.rhs(&self.sh[1], tmp, forcing, k3, w, None);
+        cp.rhs(s1, tmp, forcing, k3, w, None);
         // k4 at E(h/2)(E(h/2) x + h k3).
         for ((t, x), k) in tmp.iter_mut().zip(&*ex).zip(&*k3) {
             *t = x + h * k;
         }
         Self::carry(cp, e, tmp, m);
-        cp.rhs(&self.sh[2], tmp, forcing, k4, w, None);
+        cp.rhs(s2, tmp, forcing, k4, w, None);
         // x ← E(h/2)[E(h/2)(x + h/6 k1) + h/3 (k2 + k3)] + h/6 k4.
         for (x, k) in x.iter_mut().zip(&*k1) {
             *x += h / 6.0 * k;
@@ -990,7 +1212,14 @@ impl Lawson4 {
         for (x, k) in x.iter_mut().zip(&*k4) {
             *x += h / 6.0 * k;
         }
-        self.sh.swap(0, 2);
+        // The end is the next step's start.
+        *start = match replayed {
+            Some(i) => Start::Tape(i),
+            None => {
+                sh.swap(0, 2);
+                Start::Own
+            }
+        };
     }
 }
 
@@ -1109,14 +1338,14 @@ pub(super) mod tests {
         let dt = cp.unit_m / cp.v / 400.0;
         let run = |avx2: bool, start: &[f64], forcing: &[f64]| {
             let mut rk = Lawson4::new(&cp);
-            cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+            cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
             let mut x = start.to_vec();
             for k in 0..40 {
                 let t = k as f64 * dt;
                 if avx2 {
                     rk.step(&cp, t, dt, &mut x, forcing);
                 } else {
-                    rk.step_body(&cp, t, dt, &mut x, forcing);
+                    rk.step_body(&cp, t, dt, (&mut x, forcing), None);
                 }
             }
             x

@@ -371,11 +371,11 @@ fn steady_entry(
     dt: f64,
     steps: usize,
 ) -> Result<SteadyEntry> {
-    rk.keep_shapes();
+    rk.keep_shapes(steps);
     let coarse = steps.div_ceil(COARSE_RATIO);
     let dt_coarse = cp.unit_m / cp.v / coarse as f64;
     let mut rk_coarse = Lawson4::new(cp);
-    rk_coarse.keep_shapes();
+    rk_coarse.keep_shapes(coarse);
     let (a_c, b_c) = unit_map(cp, &mut rk_coarse, dt_coarse, coarse);
     if let Ok((z_c, rho)) = solve_unit_map(&a_c, &b_c)
         && !rho.upper_bound
@@ -442,7 +442,7 @@ fn step_unit(
     dt: f64,
     steps: usize,
 ) {
-    cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
+    cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
     for k in 0..steps {
         rk.step(cp, k as f64 * dt, dt, cols, forcing);
     }
@@ -510,8 +510,8 @@ fn entry_from_rest(cp: &Coupled<'_>, rk: &mut Lawson4, dt: f64, steps: usize) ->
     for k in 0..cp.slots - 1 {
         rk.rigid_from(Some(k + 1));
         rk.replay();
-        cp.shapes_at(cp.joint_eps_m(), &mut rk.sh[0]);
-        rk.sh[0].keep_slots_below(k + 1);
+        cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
+        rk.start_shapes_mut().keep_slots_below(k + 1);
         for s in 0..steps {
             rk.step(cp, s as f64 * dt, dt, &mut x, &[1.0]);
         }
@@ -645,7 +645,7 @@ mod tests {
                 let (a_c, b_c) = unit_map(&cp, &mut Lawson4::new(&cp), dt_c, coarse);
                 let (z_c, rho_c) = solve_unit_map(&a_c, &b_c).unwrap();
                 let mut rk = Lawson4::new(&cp);
-                rk.keep_shapes();
+                rk.keep_shapes(steps);
                 let z = chord_fixed_point(&cp, &mut rk, &a_c, z_c.clone(), &scales, (dt, steps))
                     .expect("the chord iteration settles");
                 let (a_f, b_f) = unit_map(&cp, &mut Lawson4::new(&cp), dt, steps);

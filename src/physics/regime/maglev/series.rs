@@ -86,36 +86,40 @@ pub(super) fn record_run(
     for k in 0..=steps {
         let s = cp.v * k as f64 * dt;
         if k == 0 {
-            cp.shapes_at(eps, &mut rk.sh[0]);
+            cp.shapes_at(eps, rk.start_shapes_mut());
         }
-        // The left limit (at k = 0 there is none: the right one stands for it).
-        cp.rhs(&rk.sh[0], x, &[1.0], &mut dx, &mut rk.work, Some(&mut out));
-        if k % per_unit == 0 {
+        // The left limit (at k = 0 there is none: the right one stands for it): the step's
+        // own first stage where the step starts from it, else a right-hand side of its own.
+        let joint = k % per_unit == 0;
+        let from_step = k < steps && !(joint && k > 0);
+        if !from_step {
+            rk.rhs_at_start(cp, x, &mut dx, &mut out);
+        }
+        if joint {
             if k > 0 {
-                cp.shapes_at(s + eps, &mut rk.sh[0]);
+                cp.shapes_at(s + eps, rk.start_shapes_mut());
             }
             let mut right = outputs();
             let mut rdx = vec![0.0; d];
-            cp.rhs(
-                &rk.sh[0],
-                x,
-                &[1.0],
-                &mut rdx,
-                &mut rk.work,
-                Some(&mut right),
-            );
+            rk.rhs_at_start(cp, x, &mut rdx, &mut right);
             p.joint.push((rdx[nd..2 * nd].to_vec(), right));
         }
         p.vehicle.extend_from_slice(&x[..2 * nd]);
-        p.acc.extend_from_slice(&dx[nd..2 * nd]);
         p.q.extend_from_slice(&x[2 * nd..2 * nd + ng]);
+        if k < steps {
+            corners_in_step(cp, &mut corner, x, (k, dt), &mut p.corners);
+            let rec = from_step.then_some(&mut out);
+            rk.step_recording(cp, k as f64 * dt, dt, x, &[1.0], rec);
+        }
+        let acc = if from_step {
+            &rk.start_derivative()[nd..2 * nd]
+        } else {
+            &dx[nd..2 * nd]
+        };
+        p.acc.extend_from_slice(acc);
         p.u.extend_from_slice(&out.u);
         p.ud.extend_from_slice(&out.ud);
         p.force.extend_from_slice(&out.force);
-        if k < steps {
-            corners_in_step(cp, &mut corner, x, (k, dt), &mut p.corners);
-            rk.step(cp, k as f64 * dt, dt, x, &[1.0]);
-        }
     }
     p
 }
@@ -145,7 +149,7 @@ fn corners_in_step(
         let tc = (s / cp.v).clamp(t, t + h);
         c.x.clear();
         c.x.extend_from_slice(x);
-        cp.shapes_at(cp.v * t + eps, &mut c.rk.sh[0]);
+        cp.shapes_at(cp.v * t + eps, c.rk.start_shapes_mut());
         c.rk.step(cp, t, tc - t, &mut c.x, &[1.0]);
         let sides = [s - eps, s + eps].map(|at| {
             let mut out = FrameOutputs {
@@ -153,15 +157,8 @@ fn corners_in_step(
                 ud: vec![0.0; nf],
                 force: vec![0.0; nf],
             };
-            cp.shapes_at(at, &mut c.rk.sh[0]);
-            cp.rhs(
-                &c.rk.sh[0],
-                &c.x,
-                &[1.0],
-                &mut dx,
-                &mut c.rk.work,
-                Some(&mut out),
-            );
+            cp.shapes_at(at, c.rk.start_shapes_mut());
+            c.rk.rhs_at_start(cp, &c.x, &mut dx, &mut out);
             (dx[nd..2 * nd].to_vec(), out)
         });
         corners.push(Corner {

@@ -153,7 +153,7 @@ pub fn maglev_spectral(
     let level = random(Surface::Level);
     let ne = level.entry_dim();
     let mut rk = Lawson4::new(&level);
-    rk.keep_shapes();
+    rk.keep_shapes(steps);
     let homogeneous: Vec<UnitRun> = (0..ne)
         .map(|j| {
             let r = unit_run(&level, train, &mut rk, Some(j), dt, steps);

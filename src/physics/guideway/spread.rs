@@ -1,0 +1,263 @@
+//! Every mode of a chain's one finite-element grid evaluated at once under a spread load.
+
+use std::sync::Arc;
+
+use super::chain::integrated_basis;
+use super::fe;
+use super::{ModalBasis, ModeShape};
+
+/// A chain's modes laid out element by element (`ModalBasis::spread_grid`), for
+/// `spread_shapes` in the stepping loops: each end of a load is located once and every mode
+/// is read from one contiguous row. It does `ModalBasis::spread_shapes`'s arithmetic in the
+/// same order, so it gives the same bits; what it saves is the per-mode dispatch and the
+/// derivatives that are not asked for.
+#[derive(Clone, Debug)]
+pub struct SpreadGrid {
+    /// Each element's ξ0 (the grid's `HermiteShape::starts`).
+    starts: Arc<[f64]>,
+    /// Each element's Δξ.
+    widths: Vec<f64>,
+    /// [φ0, φ'0, φ1, φ'1] of each element and mode, `[element·n + mode]`.
+    dofs: Vec<[f64; 4]>,
+    /// ∫₀^ξ0 φ dξ of each element and mode, `[element·n + mode]`.
+    cumulative: Vec<f64>,
+    /// Each mode's amplitude, kg^-1/2.
+    amplitude: Vec<f64>,
+    /// Each mode's amplitude times L_ref: its integrals' scale, m·kg^-1/2.
+    integral_scale: Vec<f64>,
+    span_m: f64,
+    unit_m: f64,
+}
+
+/// One end of a load on the grid: its element, and the Hermite basis there with its
+/// integral (`HermiteShape::site`'s, without the derivatives).
+struct End {
+    element: usize,
+    values: [f64; 4],
+    integral: [f64; 4],
+}
+
+impl SpreadGrid {
+    /// The grid of `basis`, where every mode is a Hermite shape on one grid (a chain's);
+    /// None otherwise.
+    pub(super) fn new(basis: &ModalBasis) -> Option<Self> {
+        let shapes: Vec<_> = basis
+            .modes
+            .iter()
+            .map(|m| match &m.shape {
+                ModeShape::Hermite(h) => Some(h.as_ref()),
+                _ => None,
+            })
+            .collect::<Option<_>>()?;
+        let first = *shapes.first()?;
+        if !shapes.iter().all(|h| h.shares_grid(first)) {
+            return None;
+        }
+        let n = shapes.len();
+        let count = first.starts().len();
+        let mut dofs = Vec::with_capacity(count * n);
+        let mut cumulative = Vec::with_capacity(count * n);
+        for e in 0..count {
+            for h in &shapes {
+                let el = h.element(e);
+                dofs.push([el[2], el[3], el[4], el[5]]);
+                cumulative.push(h.cumulative(e));
+            }
+        }
+        Some(SpreadGrid {
+            starts: first.starts().clone(),
+            widths: (0..count).map(|e| first.element(e)[1]).collect(),
+            dofs,
+            cumulative,
+            amplitude: basis.modes.iter().map(|m| m.amplitude).collect(),
+            integral_scale: basis
+                .modes
+                .iter()
+                .map(|m| m.amplitude * basis.span_m)
+                .collect(),
+            span_m: basis.span_m,
+            unit_m: basis.unit_length_m(),
+        })
+    }
+
+    /// `ModalBasis::spread_shapes`, bit for bit: each mode's mean ψ̄_n over a load spread
+    /// uniformly over [front − ℓ, front] and, when `rate` is given, dψ̄_n/d(front). `lo` and
+    /// `hi` are scratch, one value a mode.
+    pub fn spread_shapes(
+        &self,
+        front_m: f64,
+        length_m: f64,
+        mean: &mut [f64],
+        rate: Option<&mut [f64]>,
+        lo: &mut [f64],
+        hi: &mut [f64],
+    ) {
+        let unit = self.unit_m;
+        if length_m == 0.0 {
+            let on = (0.0..=unit).contains(&front_m);
+            let end = self.locate(front_m / self.span_m);
+            match on {
+                true => self.values(&end, mean),
+                false => mean.fill(0.0),
+            }
+            if let Some(r) = rate {
+                match on {
+                    true => self.slopes(front_m / self.span_m, r),
+                    false => r.fill(0.0),
+                }
+            }
+            return;
+        }
+        let (x0, x1) = ((front_m - length_m).max(0.0), front_m.min(unit));
+        if x1 <= x0 {
+            mean.fill(0.0);
+            if let Some(r) = rate {
+                r.fill(0.0);
+            }
+            return;
+        }
+        let (end0, end1) = (self.locate(x0 / self.span_m), self.locate(x1 / self.span_m));
+        self.integrals(&end0, lo);
+        self.integrals(&end1, hi);
+        for ((o, a0), a1) in mean.iter_mut().zip(lo.iter()).zip(hi.iter()) {
+            *o = (a1 - a0) / length_m;
+        }
+        if let Some(r) = rate {
+            // d/d(front) of (1/ℓ)∫_{x0}^{x1} ψ: only the ends that move with the load count.
+            let (front_moves, rear_moves) = (front_m <= unit, front_m - length_m >= 0.0);
+            match front_moves {
+                true => self.values(&end1, hi),
+                false => hi.fill(0.0),
+            }
+            match rear_moves {
+                true => self.values(&end0, lo),
+                false => lo.fill(0.0),
+            }
+            for ((o, a0), a1) in r.iter_mut().zip(lo.iter()).zip(hi.iter()) {
+                *o = (a1 - a0) / length_m;
+            }
+        }
+    }
+
+    /// ξ's element (the one to the right at a node; the last at the end) and the basis there,
+    /// as `HermiteShape::site` locates it.
+    #[inline]
+    fn locate(&self, xi: f64) -> End {
+        let i = self
+            .starts
+            .partition_point(|&x0| x0 <= xi)
+            .saturating_sub(1);
+        let h = self.widths[i];
+        let t = ((xi - self.starts[i]) / h).clamp(0.0, 1.0);
+        let [values, ..] = fe::hermite(t, h);
+        End {
+            element: i,
+            values,
+            integral: integrated_basis(t, h),
+        }
+    }
+
+    /// The modes' rows of the end's element.
+    #[inline]
+    fn rows(&self, end: &End) -> std::ops::Range<usize> {
+        let n = self.amplitude.len();
+        end.element * n..(end.element + 1) * n
+    }
+
+    /// ψ_n at the end, every mode.
+    #[inline]
+    fn values(&self, end: &End, out: &mut [f64]) {
+        let rows = &self.dofs[self.rows(end)];
+        for ((o, dof), a) in out.iter_mut().zip(rows).zip(&self.amplitude) {
+            *o = a * end.values.iter().zip(dof).map(|(b, d)| b * d).sum::<f64>();
+        }
+    }
+
+    /// ∫₀^x ψ_n dx' at the end, every mode: the whole elements before it, then the cubic
+    /// integrated over its own.
+    #[inline]
+    fn integrals(&self, end: &End, out: &mut [f64]) {
+        let r = self.rows(end);
+        let (rows, cum) = (&self.dofs[r.clone()], &self.cumulative[r]);
+        let (h, n) = (self.widths[end.element], &end.integral);
+        for (((o, e), c), s) in out.iter_mut().zip(rows).zip(cum).zip(&self.integral_scale) {
+            *o = s * (c + h * (n[0] * e[0] + n[1] * e[1] + n[2] * e[2] + n[3] * e[3]));
+        }
+    }
+
+    /// dψ_n/dx at ξ, every mode (a point load's rate).
+    fn slopes(&self, xi: f64, out: &mut [f64]) {
+        let i = self
+            .starts
+            .partition_point(|&x0| x0 <= xi)
+            .saturating_sub(1);
+        let h = self.widths[i];
+        let t = ((xi - self.starts[i]) / h).clamp(0.0, 1.0);
+        let [_, d, _] = fe::hermite(t, h);
+        let n = self.amplitude.len();
+        let rows = &self.dofs[i * n..(i + 1) * n];
+        for ((o, dof), a) in out.iter_mut().zip(rows).zip(&self.amplitude) {
+            *o = a * d.iter().zip(dof).map(|(b, x)| b * x).sum::<f64>() / self.span_m;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::physics::guideway::{Beam, Guideway, Layout, SpanChain};
+
+    #[test]
+    fn the_grids_shapes_are_the_bases_own_bit_for_bit() {
+        // A chain's modes share one grid: `SpreadGrid` must give what `ModalBasis::
+        // spread_shapes` gives, bit for bit, for loads spread and at a point, wholly on the
+        // unit, over either end, off it, and with their ends on nodes and supports.
+        let chain = SpanChain::uniform(&[24.858, 24.858, 31.0], true, 2.45e10, 3750.0, 0.02, 8);
+        let basis = Guideway::Chain(chain).modal_basis().unwrap();
+        let grid = basis.spread_grid().expect("a chain's modes share one grid");
+        let n = basis.len();
+        let unit = basis.unit_length_m();
+        let node = unit / basis.spans_m.len() as f64;
+        let mut fronts: Vec<f64> = (0..=997)
+            .map(|k| -7.0 + (unit + 14.0) * k as f64 / 997.0)
+            .collect();
+        fronts.extend([
+            0.0,
+            6.192,
+            node,
+            node + 6.192,
+            24.858,
+            49.716,
+            unit,
+            unit + 6.192,
+        ]);
+        let buffers = || [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut nonzero = 0;
+        for length in [6.192, 0.0, 0.3, 40.0] {
+            for &front in &fronts {
+                let [mut m0, mut r0, mut lo, mut hi] = buffers();
+                basis.spread_shapes(front, length, &mut m0, Some(&mut r0), &mut lo, &mut hi);
+                let [mut m1, mut r1, mut lo, mut hi] = buffers();
+                grid.spread_shapes(front, length, &mut m1, Some(&mut r1), &mut lo, &mut hi);
+                for (a, b) in m0.iter().chain(&r0).zip(m1.iter().chain(&r1)) {
+                    assert!(
+                        a.to_bits() == b.to_bits(),
+                        "ℓ = {length} m, front {front} m: {a:e} against {b:e}"
+                    );
+                }
+                nonzero += m0.iter().chain(&r0).filter(|&&v| v != 0.0).count();
+            }
+        }
+        // Not a comparison of zeros: most loads are on the unit.
+        assert!(nonzero > 4 * 2 * n * 800, "{nonzero} values not zero");
+        // Shapes on other grids, or none, have no shared grid.
+        let beam = Guideway::Beam(Beam {
+            layout: Layout::TwoSpan,
+            span_m: 24.768,
+            mass_kg_per_m: 3750.0,
+            bending_stiffness_n_m2: 2.45e10,
+            damping_ratio: 0.02,
+            modes: 4,
+        });
+        assert!(beam.modal_basis().unwrap().spread_grid().is_none());
+    }
+}
