@@ -117,25 +117,60 @@ impl SpreadGrid {
             return;
         }
         let (end0, end1) = (self.locate(x0 / self.span_m), self.locate(x1 / self.span_m));
+        if let Some(r) = rate {
+            return self.mean_and_rate(front_m, length_m, [&end0, &end1], mean, r);
+        }
         self.integrals(&end0, lo);
         self.integrals(&end1, hi);
         for ((o, a0), a1) in mean.iter_mut().zip(lo.iter()).zip(hi.iter()) {
             *o = (a1 - a0) / length_m;
         }
-        if let Some(r) = rate {
-            // d/d(front) of (1/ℓ)∫_{x0}^{x1} ψ: only the ends that move with the load count.
-            let (front_moves, rear_moves) = (front_m <= unit, front_m - length_m >= 0.0);
-            match front_moves {
-                true => self.values(&end1, hi),
-                false => hi.fill(0.0),
-            }
-            match rear_moves {
-                true => self.values(&end0, lo),
-                false => lo.fill(0.0),
-            }
-            for ((o, a0), a1) in r.iter_mut().zip(lo.iter()).zip(hi.iter()) {
-                *o = (a1 - a0) / length_m;
-            }
+    }
+
+    /// A spread load's ψ̄_n and dψ̄_n/d(front) with its ends located, every mode in one pass:
+    /// each mode's integrals and values at both ends as `integrals` and `values` give them,
+    /// then (a1 − a0)/ℓ. d/d(front) of (1/ℓ)∫_{x0}^{x1} ψ counts only the ends that move with
+    /// the load (a value of 0 for one that does not, as `spread_shapes` takes it).
+    #[inline]
+    fn mean_and_rate(
+        &self,
+        front_m: f64,
+        length_m: f64,
+        [end0, end1]: [&End; 2],
+        mean: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        let (front_moves, rear_moves) = (front_m <= self.unit_m, front_m - length_m >= 0.0);
+        let (rows0, rows1) = (self.rows(end0), self.rows(end1));
+        let (h0, h1) = (self.widths[end0.element], self.widths[end1.element]);
+        let integral = |e: &[f64; 4], n: &[f64; 4], h: f64, c: f64, s: f64| {
+            s * (c + h * (n[0] * e[0] + n[1] * e[1] + n[2] * e[2] + n[3] * e[3]))
+        };
+        let value = |e: &[f64; 4], b: &[f64; 4], a: f64| {
+            a * b.iter().zip(e).map(|(b, d)| b * d).sum::<f64>()
+        };
+        let ends = self.dofs[rows0.clone()]
+            .iter()
+            .zip(&self.dofs[rows1.clone()])
+            .zip(self.cumulative[rows0].iter().zip(&self.cumulative[rows1]));
+        let scales = self.integral_scale.iter().zip(&self.amplitude);
+        for (((o, r), ((e0, e1), (c0, c1))), (&s, &a)) in
+            mean.iter_mut().zip(rate.iter_mut()).zip(ends).zip(scales)
+        {
+            let a0 = integral(e0, &end0.integral, h0, *c0, s);
+            let a1 = integral(e1, &end1.integral, h1, *c1, s);
+            *o = (a1 - a0) / length_m;
+            let v1 = if front_moves {
+                value(e1, &end1.values, a)
+            } else {
+                0.0
+            };
+            let v0 = if rear_moves {
+                value(e0, &end0.values, a)
+            } else {
+                0.0
+            };
+            *r = (v1 - v0) / length_m;
         }
     }
 

@@ -827,7 +827,8 @@ pub(super) struct Lawson4 {
 }
 
 /// Where `Lawson4`'s start shapes are. A replayed step's shapes are read on the tape where
-/// they are kept, never copied out of it.
+/// they are kept; they are copied out only to be limited to rigid ground, or when the tape
+/// is about to change.
 #[derive(Clone, Copy)]
 enum Start {
     Own,
@@ -953,7 +954,7 @@ impl Lawson4 {
     }
 
     /// The steps that follow take the slots from `slots` on as rigid ground (None: none is).
-    /// The start shapes in `sh[0]` are the caller's to limit alike.
+    /// The start shapes (`start_shapes_mut`) are the caller's to limit alike.
     pub(super) fn rigid_from(&mut self, slots: Option<usize>) {
         self.rigid_from = slots.unwrap_or(usize::MAX);
     }
