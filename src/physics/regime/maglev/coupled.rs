@@ -1011,6 +1011,14 @@ impl Lawson4 {
     /// where a kept one is replayed (its index), else computed into `sh[1]` and `sh[2]`
     /// (None). With slots of rigid ground, replayed shapes are copied out and limited.
     fn stage_shapes(&mut self, cp: &Coupled<'_>, t: f64, h: f64) -> Option<usize> {
+        // Off the kept grid: the rest is not replayed, and a start read on the tape is
+        // copied off it before the tape goes.
+        if let Tape::Replay(tape, next) = &self.tape
+            && !tape.is_step(*next, t, h)
+        {
+            self.own_start();
+            self.tape = Tape::Off;
+        }
         let [_, mid, end] = &mut self.sh;
         let rigid = self.rigid_from != usize::MAX;
         let replayed = match &mut self.tape {
@@ -1032,11 +1040,8 @@ impl Lawson4 {
         if !replayed {
             cp.shapes_at(cp.v * (t + 0.5 * h), mid);
             cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
-            match &mut self.tape {
-                Tape::Keep(kept) => kept.push(t, h, [mid, end]),
-                // Off the kept grid: the rest is not replayed.
-                tape @ Tape::Replay(..) => *tape = Tape::Off,
-                Tape::Off => {}
+            if let Tape::Keep(kept) = &mut self.tape {
+                kept.push(t, h, [mid, end]);
             }
         }
         if rigid {
@@ -1362,6 +1367,54 @@ pub(super) mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_replay_gives_the_computed_shapes_bits_on_and_off_the_kept_grid() {
+        // One column stepped 30 steps with its shapes kept, then the same start replayed:
+        // 20 steps on the kept grid, then 10 of another length, where the tape no longer
+        // serves and the shapes are computed (the step that leaves it starts from the last
+        // replayed step's end). Every value must be a stepper's without a tape, bit for bit.
+        let g = concrete_chain(vec![24.858; 3], true);
+        let basis = g.modal_basis().unwrap();
+        let t = train();
+        let cp = level_behind(&basis, &t);
+        let start: Vec<f64> = (0..cp.dim())
+            .map(|i| 1e-3 * ((i * 7919 % 1009) as f64 / 1009.0 - 0.5))
+            .collect();
+        let dt = cp.unit_m / cp.v / 400.0;
+        let run = |rk: &mut Lawson4, steps: &[(f64, f64)]| {
+            cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
+            let mut x = start.clone();
+            let mut states = Vec::new();
+            for &(t, h) in steps {
+                rk.step(&cp, t, h, &mut x, &[1.0]);
+                states.extend_from_slice(&x);
+            }
+            states
+        };
+        let kept: Vec<(f64, f64)> = (0..30).map(|k| (k as f64 * dt, dt)).collect();
+        let mut off = kept[..20].to_vec();
+        off.extend((0..10).map(|k| (20.0 * dt + k as f64 * 0.7 * dt, 0.7 * dt)));
+        let mut taped = Lawson4::new(&cp);
+        taped.keep_shapes(kept.len());
+        let first = run(&mut taped, &kept);
+        assert_eq!(
+            first,
+            run(&mut Lawson4::new(&cp), &kept),
+            "keeping changed a value"
+        );
+        taped.replay();
+        let replayed = run(&mut taped, &off);
+        let fresh = run(&mut Lawson4::new(&cp), &off);
+        assert!(replayed.iter().any(|&v| v != 0.0));
+        for (i, (a, b)) in replayed.iter().zip(&fresh).enumerate() {
+            assert!(a.to_bits() == b.to_bits(), "value {i}: {a:e} against {b:e}");
+        }
+        // Replayed again on the kept grid after all: the tape was given up where it no
+        // longer served, so this pass computes its shapes, and still agrees.
+        taped.replay();
+        assert_eq!(run(&mut taped, &kept), first);
     }
 
     #[test]
