@@ -143,12 +143,6 @@ impl SpreadGrid {
         let (front_moves, rear_moves) = (front_m <= self.unit_m, front_m - length_m >= 0.0);
         let (rows0, rows1) = (self.rows(end0), self.rows(end1));
         let (h0, h1) = (self.widths[end0.element], self.widths[end1.element]);
-        let integral = |e: &[f64; 4], n: &[f64; 4], h: f64, c: f64, s: f64| {
-            s * (c + h * (n[0] * e[0] + n[1] * e[1] + n[2] * e[2] + n[3] * e[3]))
-        };
-        let value = |e: &[f64; 4], b: &[f64; 4], a: f64| {
-            a * b.iter().zip(e).map(|(b, d)| b * d).sum::<f64>()
-        };
         let ends = self.dofs[rows0.clone()]
             .iter()
             .zip(&self.dofs[rows1.clone()])
@@ -178,18 +172,24 @@ impl SpreadGrid {
     /// as `HermiteShape::site` locates it.
     #[inline]
     fn locate(&self, xi: f64) -> End {
-        let i = self
-            .starts
-            .partition_point(|&x0| x0 <= xi)
-            .saturating_sub(1);
-        let h = self.widths[i];
-        let t = ((xi - self.starts[i]) / h).clamp(0.0, 1.0);
+        let (i, t, h) = self.site(xi);
         let [values, ..] = fe::hermite(t, h);
         End {
             element: i,
             values,
             integral: integrated_basis(t, h),
         }
+    }
+
+    /// ξ's element i (as `locate`), its fraction t and its Δξ h.
+    #[inline]
+    fn site(&self, xi: f64) -> (usize, f64, f64) {
+        let i = self
+            .starts
+            .partition_point(|&x0| x0 <= xi)
+            .saturating_sub(1);
+        let h = self.widths[i];
+        (i, ((xi - self.starts[i]) / h).clamp(0.0, 1.0), h)
     }
 
     /// The modes' rows of the end's element.
@@ -203,8 +203,8 @@ impl SpreadGrid {
     #[inline]
     fn values(&self, end: &End, out: &mut [f64]) {
         let rows = &self.dofs[self.rows(end)];
-        for ((o, dof), a) in out.iter_mut().zip(rows).zip(&self.amplitude) {
-            *o = a * end.values.iter().zip(dof).map(|(b, d)| b * d).sum::<f64>();
+        for ((o, dof), &a) in out.iter_mut().zip(rows).zip(&self.amplitude) {
+            *o = value(dof, &end.values, a);
         }
     }
 
@@ -215,19 +215,14 @@ impl SpreadGrid {
         let r = self.rows(end);
         let (rows, cum) = (&self.dofs[r.clone()], &self.cumulative[r]);
         let (h, n) = (self.widths[end.element], &end.integral);
-        for (((o, e), c), s) in out.iter_mut().zip(rows).zip(cum).zip(&self.integral_scale) {
-            *o = s * (c + h * (n[0] * e[0] + n[1] * e[1] + n[2] * e[2] + n[3] * e[3]));
+        for (((o, e), &c), &s) in out.iter_mut().zip(rows).zip(cum).zip(&self.integral_scale) {
+            *o = integral(e, n, h, c, s);
         }
     }
 
     /// dψ_n/dx at ξ, every mode (a point load's rate).
     fn slopes(&self, xi: f64, out: &mut [f64]) {
-        let i = self
-            .starts
-            .partition_point(|&x0| x0 <= xi)
-            .saturating_sub(1);
-        let h = self.widths[i];
-        let t = ((xi - self.starts[i]) / h).clamp(0.0, 1.0);
+        let (i, t, h) = self.site(xi);
         let [_, d, _] = fe::hermite(t, h);
         let n = self.amplitude.len();
         let rows = &self.dofs[i * n..(i + 1) * n];
@@ -235,6 +230,21 @@ impl SpreadGrid {
             *o = a * d.iter().zip(dof).map(|(b, x)| b * x).sum::<f64>() / self.span_m;
         }
     }
+}
+
+/// A mode's value at an end: its amplitude times the Hermite basis `b` there dotted with its
+/// element's [φ0, φ'0, φ1, φ'1] (`HermiteShape::eval_at`'s sum, scaled as `shapes_with`).
+#[inline(always)]
+fn value(dof: &[f64; 4], b: &[f64; 4], amplitude: f64) -> f64 {
+    amplitude * b.iter().zip(dof).map(|(b, d)| b * d).sum::<f64>()
+}
+
+/// A mode's ∫₀^x ψ dx' at an end: the element's start's cumulative integral `c` plus Δξ `h`
+/// times the integrated basis `n` dotted with its [φ0, φ'0, φ1, φ'1], times its scale `s`
+/// (`HermiteShape::integral_at`, scaled as `integrals_with`).
+#[inline(always)]
+fn integral(e: &[f64; 4], n: &[f64; 4], h: f64, c: f64, s: f64) -> f64 {
+    s * (c + h * (n[0] * e[0] + n[1] * e[1] + n[2] * e[2] + n[3] * e[3]))
 }
 
 #[cfg(test)]
