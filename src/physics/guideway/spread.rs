@@ -17,6 +17,11 @@ pub struct SpreadGrid {
     starts: Arc<[f64]>,
     /// Each element's Δξ.
     widths: Vec<f64>,
+    /// A first guess at ξ's element (`element`), by which of the unit's equal cells
+    /// (`GUESS_CELLS` an element) ξ is in: a cell's is the element its left edge is on.
+    guesses: Vec<usize>,
+    /// The cells a unit ξ.
+    cells_per_xi: f64,
     /// [φ0, φ'0, φ1, φ'1] of each element and mode, `[element·n + mode]`.
     dofs: Vec<[f64; 4]>,
     /// ∫₀^ξ0 φ dξ of each element and mode, `[element·n + mode]`.
@@ -64,9 +69,13 @@ impl SpreadGrid {
                 cumulative.push(h.cumulative(e));
             }
         }
+        let starts = first.starts().clone();
+        let (guesses, cells_per_xi) = guesses(&starts, basis.unit_length_m() / basis.span_m);
         Some(SpreadGrid {
-            starts: first.starts().clone(),
+            starts,
             widths: (0..count).map(|e| first.element(e)[1]).collect(),
+            guesses,
+            cells_per_xi,
             dofs,
             cumulative,
             amplitude: basis.modes.iter().map(|m| m.amplitude).collect(),
@@ -182,14 +191,35 @@ impl SpreadGrid {
     }
 
     /// ξ's element i (as `locate`), its fraction t and its Δξ h.
-    #[inline]
+    #[inline(always)]
     fn site(&self, xi: f64) -> (usize, f64, f64) {
-        let i = self
-            .starts
-            .partition_point(|&x0| x0 <= xi)
-            .saturating_sub(1);
+        let i = self.element(xi);
         let h = self.widths[i];
         (i, ((xi - self.starts[i]) / h).clamp(0.0, 1.0), h)
+    }
+
+    /// The last element whose start is at or before ξ (the first where none is): a binary
+    /// search's answer (`HermiteShape::site`'s), found from the cell's guess by stepping over
+    /// the starts between, whatever the guess, so its rounding decides nothing. A search cost
+    /// a quarter of `spread_shapes`' time, its steps waiting on each other's loads.
+    #[inline(always)]
+    fn element(&self, xi: f64) -> usize {
+        let s = &self.starts;
+        let mut i = self.guesses[self.cell(xi)];
+        while i > 0 && s[i] > xi {
+            i -= 1;
+        }
+        while i + 1 < s.len() && s[i + 1] <= xi {
+            i += 1;
+        }
+        i
+    }
+
+    /// The cell ξ is in: a negative or NaN ξ in the first, one past the unit in the last (`as`
+    /// saturates).
+    #[inline(always)]
+    fn cell(&self, xi: f64) -> usize {
+        ((xi * self.cells_per_xi) as usize).min(self.guesses.len() - 1)
     }
 
     /// The modes' rows of the end's element.
@@ -230,6 +260,24 @@ impl SpreadGrid {
             *o = a * d.iter().zip(dof).map(|(b, x)| b * x).sum::<f64>() / self.span_m;
         }
     }
+}
+
+/// `SpreadGrid::element`'s cells an element: a chain's elements are equal within a span, so
+/// where its spans differ little a guess is at most an element or two off.
+const GUESS_CELLS: usize = 2;
+
+/// `SpreadGrid::element`'s guesses over a unit `unit_xi` long (in ξ, spans): for each cell,
+/// the element its left edge is on, and the cells a unit ξ.
+fn guesses(starts: &[f64], unit_xi: f64) -> (Vec<usize>, f64) {
+    let cells = GUESS_CELLS * starts.len().max(1);
+    let cell_xi = unit_xi / cells as f64;
+    let guesses = (0..cells)
+        .map(|c| {
+            let edge = c as f64 * cell_xi;
+            starts.partition_point(|&x0| x0 <= edge).saturating_sub(1)
+        })
+        .collect();
+    (guesses, 1.0 / cell_xi)
 }
 
 /// A mode's value at an end: its amplitude times the Hermite basis `b` there dotted with its
@@ -304,5 +352,39 @@ mod tests {
             modes: 4,
         });
         assert!(beam.modal_basis().unwrap().spread_grid().is_none());
+    }
+
+    #[test]
+    fn the_guessed_element_is_the_binary_searchs_everywhere() {
+        // `element` starts from a cell's guess: whatever the guess, it must end where a binary
+        // search over the starts ends, on spans as unequal as 4 to 1 (elements of three
+        // widths), on every node, a rounding either side of it, and off the unit both ways.
+        let chain = SpanChain::uniform(&[10.0, 40.0, 25.0], true, 2.45e10, 3750.0, 0.02, 6);
+        let basis = Guideway::Chain(chain).modal_basis().unwrap();
+        let grid = basis.spread_grid().unwrap();
+        let search = |xi: f64| {
+            grid.starts
+                .partition_point(|&x0| x0 <= xi)
+                .saturating_sub(1)
+        };
+        let unit_xi = basis.unit_length_m() / basis.span_m;
+        let mut xis: Vec<f64> = (0..=20_011)
+            .map(|k| -0.2 + (unit_xi + 0.4) * k as f64 / 20_011.0)
+            .collect();
+        for &x0 in grid.starts.iter() {
+            xis.extend([x0, x0.next_up(), x0.next_down()]);
+        }
+        xis.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, unit_xi, -0.0]);
+        let mut moved = 0;
+        for &xi in &xis {
+            let (guess, found) = (grid.guesses[grid.cell(xi)], grid.element(xi));
+            assert_eq!(found, search(xi), "ξ = {xi}");
+            moved += usize::from(guess != found);
+        }
+        // The guesses differ in width (10 m elements and 40 m ones), so some are corrected.
+        assert!(
+            grid.starts.len() > 30 && moved > 100,
+            "{moved} guesses corrected"
+        );
     }
 }

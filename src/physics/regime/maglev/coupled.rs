@@ -2,6 +2,8 @@
 //! by Lawson's RK4: the modes' own motion exactly, the rest (the cars, the magnets' coupling
 //! and loads) by RK4 on top (docs/model.md §12).
 
+use std::cell::RefCell;
+
 use crate::error::{Error, Result};
 use crate::physics::crossing::{Coupling, MAX_SAMPLES_PER_UNIT};
 use crate::physics::excitation::{Irregularity, Profile, ProfileIntegral};
@@ -857,11 +859,25 @@ enum Tape {
 
 /// The kept steps' shapes, laid end to end: each step's middle and end (shape 2i and 2i + 1),
 /// every field of each in one array for all (no allocation a step), with the step (t, h)
-/// each belongs to.
-#[derive(Default)]
+/// each belongs to. Its arrays come from and go back to the thread's spares (`TapeArrays`).
 struct Kept {
     /// The steps to make room for at the first push.
     room: usize,
+    /// Each shape's length in `mean` (and `rate`), `on` (and `beyond`) and `surf`, set at
+    /// the first push.
+    widths: [usize; 3],
+    /// The steps and their shapes.
+    a: TapeArrays,
+}
+
+/// A tape's arrays: its steps (t, h) and each field of their shapes. A dropped tape's go
+/// back to its thread, emptied, for the thread's next tape (`SPARE`). A steady state's fine
+/// tape is about 2 MB (the benchmark's train: 472 steps of two shapes of 2 kB), written once
+/// an evaluation: fresh from the allocator each time, its pages could be mapped anew at
+/// their first write (in the benchmark's loop about 470 page faults an evaluation, a sixth
+/// of its time, all of it in the kernel), where reused they are mapped already.
+#[derive(Default)]
+struct TapeArrays {
     steps: Vec<(f64, f64)>,
     mean: Vec<f64>,
     rate: Vec<f64>,
@@ -870,60 +886,134 @@ struct Kept {
     beyond: Vec<[f64; 2]>,
 }
 
+/// The most tapes' arrays a thread keeps: a steady state steps on two tapes at once (the fine
+/// grid's and the coarse one's).
+const SPARE_TAPES: usize = 2;
+/// The most bytes a kept tape's arrays may hold: a larger tape is given back to the allocator
+/// rather than held by the thread.
+const SPARE_TAPE_BYTES: usize = 32 << 20;
+
+thread_local! {
+    /// This thread's spare tapes' arrays (`TapeArrays`).
+    static SPARE: RefCell<Vec<TapeArrays>> = const { RefCell::new(Vec::new()) };
+}
+
+impl TapeArrays {
+    /// The bytes the arrays hold.
+    fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.steps.capacity() * size_of::<(f64, f64)>()
+            + (self.mean.capacity() + self.rate.capacity()) * size_of::<f64>()
+            + self.on.capacity() * size_of::<(usize, usize)>()
+            + (self.surf.capacity() + self.beyond.capacity()) * size_of::<[f64; 2]>()
+    }
+
+    /// A spare tape's arrays for a tape of `room` steps: the smallest with room for as many
+    /// steps, else the largest (grown at the tape's first push); new ones if there is none.
+    fn take(room: usize) -> Self {
+        SPARE
+            .try_with(|spare| {
+                let mut spare = spare.try_borrow_mut().ok()?;
+                let fits = |a: &TapeArrays| a.steps.capacity() >= room;
+                let i = (0..spare.len())
+                    .filter(|&i| fits(&spare[i]))
+                    .min_by_key(|&i| spare[i].steps.capacity())
+                    .or_else(|| (0..spare.len()).max_by_key(|&i| spare[i].steps.capacity()))?;
+                Some(spare.swap_remove(i))
+            })
+            .ok()
+            .flatten()
+            .unwrap_or_default()
+    }
+
+    /// The arrays emptied and kept for the thread's next tape, unless it keeps enough already
+    /// or they are larger than `SPARE_TAPE_BYTES`.
+    fn give_back(mut self) {
+        if self.bytes() > SPARE_TAPE_BYTES {
+            return;
+        }
+        self.steps.clear();
+        self.mean.clear();
+        self.rate.clear();
+        self.on.clear();
+        self.surf.clear();
+        self.beyond.clear();
+        // A thread being torn down keeps nothing: the arrays are then freed.
+        let _ = SPARE.try_with(|spare| {
+            if let Ok(mut spare) = spare.try_borrow_mut()
+                && spare.len() < SPARE_TAPES
+            {
+                spare.push(self);
+            }
+        });
+    }
+}
+
+impl Drop for Kept {
+    fn drop(&mut self) {
+        std::mem::take(&mut self.a).give_back();
+    }
+}
+
 impl Kept {
+    /// An empty tape that makes room for `room` steps at its first push, in a spare tape's
+    /// arrays where the thread has one.
+    fn with_room(room: usize) -> Self {
+        Kept {
+            room,
+            widths: [0; 3],
+            a: TapeArrays::take(room),
+        }
+    }
+
     /// Keeps step (t, h)'s middle and end shapes.
     fn push(&mut self, t: f64, h: f64, shapes: [&Shapes; 2]) {
-        if self.steps.is_empty() {
+        if self.a.steps.is_empty() {
             let (n, s) = (2 * self.room, shapes[0]);
-            self.steps.reserve(self.room);
-            self.mean.reserve(n * s.mean.len());
-            self.rate.reserve(n * s.rate.len());
-            self.on.reserve(n * s.on.len());
-            self.surf.reserve(n * s.surf.len());
-            self.beyond.reserve(n * s.beyond.len());
+            self.widths = [s.mean.len(), s.on.len(), s.surf.len()];
+            self.a.steps.reserve(self.room);
+            self.a.mean.reserve(n * s.mean.len());
+            self.a.rate.reserve(n * s.rate.len());
+            self.a.on.reserve(n * s.on.len());
+            self.a.surf.reserve(n * s.surf.len());
+            self.a.beyond.reserve(n * s.beyond.len());
         }
-        self.steps.push((t, h));
+        self.a.steps.push((t, h));
         for s in shapes {
-            self.mean.extend_from_slice(&s.mean);
-            self.rate.extend_from_slice(&s.rate);
-            self.on.extend_from_slice(&s.on);
-            self.surf.extend_from_slice(&s.surf);
-            self.beyond.extend_from_slice(&s.beyond);
+            self.a.mean.extend_from_slice(&s.mean);
+            self.a.rate.extend_from_slice(&s.rate);
+            self.a.on.extend_from_slice(&s.on);
+            self.a.surf.extend_from_slice(&s.surf);
+            self.a.beyond.extend_from_slice(&s.beyond);
         }
     }
 
     /// Whether kept step i is the step (t, h).
     fn is_step(&self, i: usize, t: f64, h: f64) -> bool {
-        self.steps.get(i) == Some(&(t, h))
-    }
-
-    /// Each shape's length in `mean`, `on` and `surf` (every shape has the same).
-    fn widths(&self) -> [usize; 3] {
-        let shapes = 2 * self.steps.len().max(1);
-        [self.mean.len(), self.on.len(), self.surf.len()].map(|l| l / shapes)
+        self.a.steps.get(i) == Some(&(t, h))
     }
 
     /// Kept shape k.
     fn get(&self, k: usize) -> ShapesRef<'_> {
-        let [w, f, fs] = self.widths();
+        let [w, f, fs] = self.widths;
         ShapesRef {
-            mean: &self.mean[k * w..][..w],
-            rate: &self.rate[k * w..][..w],
-            on: &self.on[k * f..][..f],
-            surf: &self.surf[k * fs..][..fs],
-            beyond: &self.beyond[k * f..][..f],
+            mean: &self.a.mean[k * w..][..w],
+            rate: &self.a.rate[k * w..][..w],
+            on: &self.a.on[k * f..][..f],
+            surf: &self.a.surf[k * fs..][..fs],
+            beyond: &self.a.beyond[k * f..][..f],
         }
     }
 
     /// Kept shape k's surface values set for `cp`'s surface, with the first magnet's front
     /// `s_m` (`Coupled::surface_at`).
     fn set_surface(&mut self, cp: &Coupled<'_>, k: usize, s_m: f64) {
-        let [_, f, fs] = self.widths();
+        let [_, f, fs] = self.widths;
         let (surf, beyond) = (
-            &mut self.surf[k * fs..][..fs],
-            &mut self.beyond[k * f..][..f],
+            &mut self.a.surf[k * fs..][..fs],
+            &mut self.a.beyond[k * f..][..f],
         );
-        cp.surface_at(s_m, &self.on[k * f..][..f], surf, beyond);
+        cp.surface_at(s_m, &self.a.on[k * f..][..f], surf, beyond);
     }
 
     /// Kept shape k copied into `sh`.
@@ -963,10 +1053,7 @@ impl Lawson4 {
     /// steps at the first (the tape does not grow by copying itself on a pass of that many).
     pub(super) fn keep_shapes(&mut self, steps: usize) {
         self.own_start();
-        self.tape = Tape::Keep(Kept {
-            room: steps,
-            ..Kept::default()
-        });
+        self.tape = Tape::Keep(Kept::with_room(steps));
     }
 
     /// The steps that follow take the kept shapes, from the first kept step on, as long as
@@ -1285,6 +1372,71 @@ pub(super) mod tests {
             secondary_stiffness_n_per_m: 3.0e5,
             secondary_damping_ns_per_m: 2.0e4,
         }
+    }
+
+    #[test]
+    fn a_dropped_tapes_arrays_serve_the_threads_next_tape_and_change_no_bit() {
+        // A tape's arrays go back to the thread when it is dropped and the next tape takes
+        // them (already written, so no page is mapped anew): the pass on them must be the
+        // pass on fresh ones, bit for bit, and the thread keeps no more than two.
+        SPARE.with(|s| s.borrow_mut().clear());
+        let g = concrete_chain(vec![24.858; 3], true);
+        let basis = g.modal_basis().unwrap();
+        let t = train();
+        let cp = level_behind(&basis, &t);
+        let dt = cp.unit_m / cp.v / 300.0;
+        let start: Vec<f64> = (0..cp.dim()).map(|i| 1e-4 * (i % 7) as f64).collect();
+        // 300 steps kept, then replayed: the states of both passes.
+        let pass = |rk: &mut Lawson4| {
+            rk.keep_shapes(300);
+            let mut states = Vec::new();
+            for _ in 0..2 {
+                cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
+                let mut x = start.clone();
+                for k in 0..300 {
+                    rk.step(&cp, k as f64 * dt, dt, &mut x, &[1.0]);
+                }
+                states.extend_from_slice(&x);
+                rk.replay();
+            }
+            states
+        };
+        let fresh = pass(&mut Lawson4::new(&cp));
+        let kept = SPARE.with(|s| {
+            s.borrow()
+                .iter()
+                .map(|a| a.mean.as_ptr())
+                .collect::<Vec<_>>()
+        });
+        assert_eq!(kept.len(), 1, "the dropped tape's arrays are kept");
+        let mut rk = Lawson4::new(&cp);
+        let reused = pass(&mut rk);
+        let Tape::Replay(tape, _) = &rk.tape else {
+            panic!("the pass ends replaying")
+        };
+        assert_eq!(
+            tape.a.mean.as_ptr(),
+            kept[0],
+            "the next tape took the spare arrays"
+        );
+        assert!(SPARE.with(|s| s.borrow().is_empty()));
+        assert!(fresh.iter().any(|&v| v != 0.0));
+        for (i, (a, b)) in reused.iter().zip(&fresh).enumerate() {
+            assert!(a.to_bits() == b.to_bits(), "value {i}: {a:e} against {b:e}");
+        }
+        // Three tapes in use at once, then dropped: two are kept.
+        drop(rk);
+        let mut held: Vec<_> = (0..3)
+            .map(|_| {
+                let mut rk = Lawson4::new(&cp);
+                rk.keep_shapes(300);
+                cp.shapes_at(cp.joint_eps_m(), rk.start_shapes_mut());
+                rk.step(&cp, 0.0, dt, &mut start.clone(), &[1.0]);
+                rk
+            })
+            .collect();
+        held.clear();
+        assert_eq!(SPARE.with(|s| s.borrow().len()), SPARE_TAPES);
     }
 
     /// The coupled equations of `t` at 400 km/h (111.1 m/s) on a level `basis`, the steady
