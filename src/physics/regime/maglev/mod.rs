@@ -58,6 +58,13 @@ pub(super) use spectral::{maglev_rigid_spectral, maglev_spectral};
 /// How many times coarser than the recorded period's the unit map's grid is
 /// (`chord_fixed_point`).
 const COARSE_RATIO: usize = 4;
+/// The unit map's columns are stepped in a multiple of this many (`unit_map`), the extra ones
+/// at rest (no forcing, no state: they stay zero, and no column's arithmetic involves
+/// another's). The loops over the columns run 8 to a pass of their vector body, and a
+/// remainder column by column: 37 columns (the benchmark's train) leave 5, and 40 cost 1.4 %
+/// fewer instructions an evaluation than 37 (58.7 M against 59.5 M; 38, 39 and 44 cost more,
+/// 41 about the same).
+const COLUMN_BLOCK: usize = 8;
 /// The chord iteration's tolerance on the entry state, on the entry scales (`entry_scales`).
 const CHORD_TOL: f64 = 1e-10;
 /// The least shrinking of a correction the chord iteration accepts from one to the next.
@@ -331,8 +338,9 @@ fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
 
 /// The unit map A and its particular column b on the grid of `steps` steps of `dt` over one
 /// unit, stepped by `rk`: the particular column and one a component of the entry state,
-/// side by side (component-major: component i of column c at i·m + c, m = N + 1), then
-/// shifted to the next entry (`shift`).
+/// side by side (component-major: component i of column c at i·m + c), then shifted to the
+/// next entry (`shift`). The N + 1 columns are padded with columns at rest to m, a multiple
+/// of `COLUMN_BLOCK`.
 fn unit_map(
     cp: &Coupled<'_>,
     rk: &mut Lawson4,
@@ -340,7 +348,7 @@ fn unit_map(
     steps: usize,
 ) -> (DMatrix<f64>, DVector<f64>) {
     let (d, ne) = (cp.dim(), cp.entry_dim());
-    let m = ne + 1;
+    let m = (ne + 1).next_multiple_of(COLUMN_BLOCK);
     let mut cols = vec![0.0; d * m];
     let mut forcing = vec![0.0; m];
     forcing[0] = 1.0;
