@@ -757,30 +757,17 @@ impl ModalBasis {
         hi: &mut [f64],
     ) {
         let unit = self.unit_length_m();
-        if length_m == 0.0 {
-            let on = (0.0..=unit).contains(&front_m);
-            if on {
+        let (x0, x1) = match Extent::of(front_m, length_m, unit) {
+            Extent::Off => return zero_shapes(mean, rate),
+            Extent::Point => {
                 self.shapes_at(front_m, mean);
-            } else {
-                mean.fill(0.0);
-            }
-            if let Some(r) = rate {
-                if on {
+                if let Some(r) = rate {
                     self.slopes_at(front_m, r);
-                } else {
-                    r.fill(0.0);
                 }
+                return;
             }
-            return;
-        }
-        let (x0, x1) = ((front_m - length_m).max(0.0), front_m.min(unit));
-        if x1 <= x0 {
-            mean.fill(0.0);
-            if let Some(r) = rate {
-                r.fill(0.0);
-            }
-            return;
-        }
+            Extent::Over { x0_m, x1_m } => (x0_m, x1_m),
+        };
         // Each end located on the grid once, for its integrals and its shapes alike.
         let (xi0, xi1) = (x0 / self.span_m, x1 / self.span_m);
         let (site0, site1) = (self.hermite_site(xi0), self.hermite_site(xi1));
@@ -829,5 +816,46 @@ impl ModalBasis {
                     / (m.omega_rad_s * m.omega_rad_s)
             })
             .sum()
+    }
+}
+
+/// Where a load spread uniformly over [front − ℓ, front] meets a unit [0, U]: the cases both
+/// `ModalBasis::spread_shapes` and `SpreadGrid::spread_shapes` take apart.
+enum Extent {
+    /// Off the unit, or a point load (ℓ = 0) off it: every mean and rate is zero.
+    Off,
+    /// A point load on the unit (its front in [0, U]).
+    Point,
+    /// A spread load over [x0, x1] of the unit, x0 < x1.
+    Over {
+        /// The part's start, m.
+        x0_m: f64,
+        /// The part's end, m.
+        x1_m: f64,
+    },
+}
+
+impl Extent {
+    /// The load with its front at `front_m`, `length_m` long, on a unit `unit_m` long.
+    fn of(front_m: f64, length_m: f64, unit_m: f64) -> Self {
+        if length_m == 0.0 {
+            return match (0.0..=unit_m).contains(&front_m) {
+                true => Extent::Point,
+                false => Extent::Off,
+            };
+        }
+        let (x0_m, x1_m) = ((front_m - length_m).max(0.0), front_m.min(unit_m));
+        if x1_m <= x0_m {
+            return Extent::Off;
+        }
+        Extent::Over { x0_m, x1_m }
+    }
+}
+
+/// The means and, if asked, the rates of a load off the unit: zero.
+fn zero_shapes(mean: &mut [f64], rate: Option<&mut [f64]>) {
+    mean.fill(0.0);
+    if let Some(r) = rate {
+        r.fill(0.0);
     }
 }

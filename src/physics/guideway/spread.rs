@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use super::chain::integrated_basis;
 use super::fe;
-use super::{ModalBasis, ModeShape};
+use super::{Extent, ModalBasis, ModeShape, zero_shapes};
 
 /// A chain's modes laid out element by element (`ModalBasis::spread_grid`), for
 /// `spread_shapes` in the stepping loops: each end of a load is located once and every mode
@@ -101,30 +101,17 @@ impl SpreadGrid {
         lo: &mut [f64],
         hi: &mut [f64],
     ) {
-        let unit = self.unit_m;
-        if length_m == 0.0 {
-            let on = (0.0..=unit).contains(&front_m);
-            let end = self.locate(front_m / self.span_m);
-            match on {
-                true => self.values(&end, mean),
-                false => mean.fill(0.0),
-            }
-            if let Some(r) = rate {
-                match on {
-                    true => self.slopes(front_m / self.span_m, r),
-                    false => r.fill(0.0),
+        let (x0, x1) = match Extent::of(front_m, length_m, self.unit_m) {
+            Extent::Off => return zero_shapes(mean, rate),
+            Extent::Point => {
+                self.values(&self.locate(front_m / self.span_m), mean);
+                if let Some(r) = rate {
+                    self.slopes(front_m / self.span_m, r);
                 }
+                return;
             }
-            return;
-        }
-        let (x0, x1) = ((front_m - length_m).max(0.0), front_m.min(unit));
-        if x1 <= x0 {
-            mean.fill(0.0);
-            if let Some(r) = rate {
-                r.fill(0.0);
-            }
-            return;
-        }
+            Extent::Over { x0_m, x1_m } => (x0_m, x1_m),
+        };
         let (end0, end1) = (self.locate(x0 / self.span_m), self.locate(x1 / self.span_m));
         if let Some(r) = rate {
             return self.mean_and_rate(front_m, length_m, [&end0, &end1], mean, r);
