@@ -540,8 +540,10 @@ impl<'a> Coupled<'a> {
     /// on the cars and the modes. A column's static loads are scaled by its forcing (1: the
     /// particular column; 0: a homogeneous one). Its vehicle half is the whole of ẏ and ÿ.
     /// `rec` records column 0's frame outputs. Each column's arithmetic is the one-column
-    /// sum in the same order, so the columns run side by side on the vector units without
-    /// changing a bit of any of them. `dx` must come zeroed: its q̇ part is left as it is.
+    /// sum in the same order, so the columns run side by side on the vector units with the
+    /// one-column values (a sum here starts from its first term and there from +0, so a sum
+    /// that is zero may differ in its sign alone). `dx` must come zeroed: its q̇ part is left
+    /// as it is.
     #[inline(always)]
     pub(super) fn rhs(
         &self,
@@ -690,8 +692,16 @@ impl<'a> Coupled<'a> {
         for c in 0..self.cars {
             for (a, nonzero) in self.car_rows.iter().enumerate() {
                 let row = &mut dyd[(c * d + a) * m..][..m];
-                row.fill(0.0);
-                for &(b, k, damp) in nonzero {
+                // From the first term, as `rhs_one`'s rows.
+                let Some((&(b, k, damp), rest)) = nonzero.split_first() else {
+                    row.fill(0.0);
+                    continue;
+                };
+                let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
+                for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
+                    *r = -(k * yv + damp * ydv);
+                }
+                for &(b, k, damp) in rest {
                     let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
                     for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
                         *r -= k * yv + damp * ydv;
@@ -720,9 +730,24 @@ impl<'a> Coupled<'a> {
             &sh.mean[f * ng + j0 * n..f * ng + j1 * n],
             &sh.rate[f * ng + j0 * n..f * ng + j1 * n],
         );
-        w.u.fill(0.0);
-        w.ud.fill(0.0);
-        for ((k, &p), &r) in (j0 * n..j1 * n).zip(pm).zip(pr) {
+        // Each sum starts from its first term, as `rhs_one`'s do: the columns are not cleared
+        // first (a memset a frame and stage).
+        let mut terms = (j0 * n..j1 * n).zip(pm).zip(pr);
+        match terms.next() {
+            None => {
+                w.u.fill(0.0);
+                w.ud.fill(0.0);
+            }
+            Some(((k, &p), &r)) => {
+                let vr = self.v * r;
+                let (qk, qdk) = (&q[k * m..][..m], &qd[k * m..][..m]);
+                for (((u, ud), a), b) in w.u.iter_mut().zip(w.ud.iter_mut()).zip(qk).zip(qdk) {
+                    *u = p * a;
+                    *ud = p * b + vr * a;
+                }
+            }
+        }
+        for ((k, &p), &r) in terms {
             let vr = self.v * r;
             let (qk, qdk) = (&q[k * m..][..m], &qd[k * m..][..m]);
             for (((u, ud), a), b) in w.u.iter_mut().zip(w.ud.iter_mut()).zip(qk).zip(qdk) {
@@ -967,7 +992,7 @@ impl Kept {
     }
 
     /// Keeps step (t, h)'s middle and end shapes.
-    fn push(&mut self, t: f64, h: f64, shapes: [&Shapes; 2]) {
+    fn push(&mut self, t: f64, h: f64, shapes: [ShapesRef<'_>; 2]) {
         if self.a.steps.is_empty() {
             let (n, s) = (2 * self.room, shapes[0]);
             self.widths = [s.mean.len(), s.on.len(), s.surf.len()];
@@ -980,11 +1005,11 @@ impl Kept {
         }
         self.a.steps.push((t, h));
         for s in shapes {
-            self.a.mean.extend_from_slice(&s.mean);
-            self.a.rate.extend_from_slice(&s.rate);
-            self.a.on.extend_from_slice(&s.on);
-            self.a.surf.extend_from_slice(&s.surf);
-            self.a.beyond.extend_from_slice(&s.beyond);
+            self.a.mean.extend_from_slice(s.mean);
+            self.a.rate.extend_from_slice(s.rate);
+            self.a.on.extend_from_slice(s.on);
+            self.a.surf.extend_from_slice(s.surf);
+            self.a.beyond.extend_from_slice(s.beyond);
         }
     }
 
@@ -1054,6 +1079,57 @@ impl Lawson4 {
     pub(super) fn keep_shapes(&mut self, steps: usize) {
         self.own_start();
         self.tape = Tape::Keep(Kept::with_room(steps));
+    }
+
+    /// Computes and keeps the shapes of `steps` steps of `dt` from t = 0, as `keep_shapes` and
+    /// a pass over those steps would, without the pass: the steps that follow replay them.
+    pub(super) fn tabulate_shapes(&mut self, cp: &Coupled<'_>, dt: f64, steps: usize) {
+        self.own_start();
+        let mut kept = Kept::with_room(steps);
+        let [_, mid, end] = &mut self.sh;
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            cp.shapes_at(cp.v * (t + 0.5 * dt), mid);
+            cp.shapes_at(cp.v * (t + dt) - cp.joint_eps_m(), end);
+            kept.push(t, dt, [mid.view(), end.view()]);
+        }
+        self.tape = Tape::Replay(kept, 0);
+    }
+
+    /// Takes for its tape the shapes of a grid `ratio` times coarser than the one `fine` keeps
+    /// (`steps` steps of `dt`): its step K at t = K·dt is the fine steps ratio·K.. ratio·K +
+    /// ratio − 1, so its middle is at the end of fine step ratio·K + ratio/2 − 1 and its end at
+    /// the end of fine step ratio·K + ratio − 1. Those are the fine grid's left limits, a
+    /// sliver (`Coupled::joint_eps_m`) before the middle instant as well as the end; the
+    /// shapes vary by that sliver's share of a magnet length there, some 1e-9, and the coarse
+    /// grid serves only the unit map the chord iteration corrects (`maglev::steady_entry`).
+    /// False, and the tape is left alone, where `fine` keeps no such grid (`ratio` even and
+    /// the fine steps a multiple of it, all kept).
+    pub(super) fn take_coarse_tape(
+        &mut self,
+        fine: &Lawson4,
+        ratio: usize,
+        (dt, steps): (f64, usize),
+    ) -> bool {
+        let kept = match &fine.tape {
+            Tape::Keep(t) | Tape::Replay(t, _) => t,
+            Tape::Off => return false,
+        };
+        if ratio == 0 || !ratio.is_multiple_of(2) || kept.a.steps.len() != ratio * steps {
+            return false;
+        }
+        self.own_start();
+        let mut coarse = Kept::with_room(steps);
+        for k in 0..steps {
+            let end_of = |i: usize| kept.get(2 * i + 1);
+            let (mid, end) = (
+                end_of(ratio * k + ratio / 2 - 1),
+                end_of(ratio * k + ratio - 1),
+            );
+            coarse.push(k as f64 * dt, dt, [mid, end]);
+        }
+        self.tape = Tape::Replay(coarse, 0);
+        true
     }
 
     /// The steps that follow take the kept shapes, from the first kept step on, as long as
@@ -1128,7 +1204,7 @@ impl Lawson4 {
             cp.shapes_at(cp.v * (t + 0.5 * h), mid);
             cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
             if let Tape::Keep(kept) = &mut self.tape {
-                kept.push(t, h, [mid, end]);
+                kept.push(t, h, [mid.view(), end.view()]);
             }
         }
         if rigid {

@@ -379,11 +379,19 @@ fn steady_entry(
     dt: f64,
     steps: usize,
 ) -> Result<SteadyEntry> {
-    rk.keep_shapes(steps);
     let coarse = steps.div_ceil(COARSE_RATIO);
     let dt_coarse = cp.unit_m / cp.v / coarse as f64;
     let mut rk_coarse = Lawson4::new(cp);
-    rk_coarse.keep_shapes(coarse);
+    // The fine grid's shapes first, where the coarse grid's instants are among its own: the
+    // coarse map then takes them from its tape rather than computing its own.
+    if steps.is_multiple_of(COARSE_RATIO) {
+        rk.tabulate_shapes(cp, dt, steps);
+    } else {
+        rk.keep_shapes(steps);
+    }
+    if !rk_coarse.take_coarse_tape(rk, COARSE_RATIO, (dt_coarse, coarse)) {
+        rk_coarse.keep_shapes(coarse);
+    }
     let (a_c, b_c) = unit_map(cp, &mut rk_coarse, dt_coarse, coarse);
     if let Ok((z_c, rho)) = solve_unit_map(&a_c, &b_c)
         && !rho.upper_bound
@@ -626,6 +634,65 @@ mod tests {
     use super::coupled::tests::{chain_and_span, train};
     use super::*;
     use crate::physics::vehicle::Vehicle;
+
+    #[test]
+    fn the_coarse_map_on_the_fine_tapes_shapes_is_the_map_on_its_own() {
+        // Where the fine steps are a multiple of `COARSE_RATIO`, the coarse grid takes its
+        // stage shapes off the fine tape: the fine grid's left limits at the coarse instants,
+        // a sliver of 1e-9 of the unit before its middle instant. The shapes move by about
+        // that sliver over a magnet length there (some 1e-8), so the map, its particular
+        // column and ρ must be within 1e-7 of the map on its own shapes (measured: 2.4e-8,
+        // 1.2e-8 and 8e-14); a middle taken one fine step late was 6.5e-3 off. The fine tape,
+        // tabulated before any step, must replay the bits a pass computing its shapes gives.
+        let t = train();
+        for g in chain_and_span() {
+            let system = System::new(g, Vehicle::MaglevTrain(t.clone()));
+            let basis = system.guideway.modal_basis().unwrap();
+            for kmh in [50.0, 400.0] {
+                let v = kmh / 3.6;
+                let mut a = Analysis::default();
+                let cp = coupled(&basis, &system, &t, v, &a, Slots::Behind);
+                let steps = time_grid(&cp, &t, &a).unwrap().1;
+                a.resolution.steps_per_unit = Some(steps.next_multiple_of(COARSE_RATIO));
+                let (dt, steps) = time_grid(&cp, &t, &a).unwrap();
+                let coarse = steps / COARSE_RATIO;
+                let dt_c = cp.unit_m / cp.v / coarse as f64;
+                let mut fine = Lawson4::new(&cp);
+                fine.tabulate_shapes(&cp, dt, steps);
+                let mut taped = Lawson4::new(&cp);
+                assert!(taped.take_coarse_tape(&fine, COARSE_RATIO, (dt_c, coarse)));
+                let (a_t, b_t) = unit_map(&cp, &mut taped, dt_c, coarse);
+                let (a_o, b_o) = unit_map(&cp, &mut Lawson4::new(&cp), dt_c, coarse);
+                let off = |x: &DMatrix<f64>, y: &DMatrix<f64>| (x - y).amax() / y.amax();
+                let (da, db) = (off(&a_t, &a_o), (&b_t - &b_o).amax() / b_o.amax());
+                assert!(da < 1e-7 && db < 1e-7, "{kmh} km/h: A {da:e}, b {db:e}");
+                assert!(
+                    da > 0.0,
+                    "{kmh} km/h: the same bits, so no shapes were taken"
+                );
+                let rho = |a: &DMatrix<f64>, b: &DVector<f64>| solve_unit_map(a, b).unwrap().1;
+                let (r_t, r_o) = (rho(&a_t, &b_t).value, rho(&a_o, &b_o).value);
+                assert!(
+                    (r_t - r_o).abs() < 1e-7 * r_o,
+                    "{kmh} km/h: ρ {r_t} against {r_o}"
+                );
+                // A fine grid that is not a multiple of the ratio keeps no coarse grid.
+                let mut odd = Lawson4::new(&cp);
+                assert!(!odd.take_coarse_tape(&fine, COARSE_RATIO, (dt_c, coarse + 1)));
+                // The tabulated tape against a pass that computes its shapes, bit for bit.
+                let z = DVector::from_vec(vec![0.0; cp.entry_dim()]);
+                let replayed = fine_exit(&cp, &mut fine, &z, dt, steps);
+                let computed = fine_exit(&cp, &mut Lawson4::new(&cp), &z, dt, steps);
+                assert!(
+                    replayed
+                        .iter()
+                        .zip(&computed)
+                        .all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{kmh} km/h: the tabulated tape's exit is not the computed one's"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_chord_iterations_entry_is_the_fine_maps_fixed_point() {
