@@ -692,7 +692,8 @@ impl<'a> Coupled<'a> {
         for c in 0..self.cars {
             for (a, nonzero) in self.car_rows.iter().enumerate() {
                 let row = &mut dyd[(c * d + a) * m..][..m];
-                // From the first term, as `rhs_one`'s rows.
+                // From the first term, not from a cleared row (`rhs_one`'s rows start from
+                // +0: the same values, but for the sign of a zero).
                 let Some((&(b, k, damp), rest)) = nonzero.split_first() else {
                     row.fill(0.0);
                     continue;
@@ -730,8 +731,8 @@ impl<'a> Coupled<'a> {
             &sh.mean[f * ng + j0 * n..f * ng + j1 * n],
             &sh.rate[f * ng + j0 * n..f * ng + j1 * n],
         );
-        // Each sum starts from its first term, as `rhs_one`'s do: the columns are not cleared
-        // first (a memset a frame and stage).
+        // Each sum starts from its first term, not from columns cleared first (a memset a
+        // frame and stage); `rhs_one`'s start from +0: the same values, but for a zero's sign.
         let mut terms = (j0 * n..j1 * n).zip(pm).zip(pr);
         match terms.next() {
             None => {
@@ -1099,12 +1100,13 @@ impl Lawson4 {
     /// Takes for its tape the shapes of a grid `ratio` times coarser than the one `fine` keeps
     /// (`steps` steps of `dt`): its step K at t = K·dt is the fine steps ratio·K.. ratio·K +
     /// ratio − 1, so its middle is at the end of fine step ratio·K + ratio/2 − 1 and its end at
-    /// the end of fine step ratio·K + ratio − 1. Those are the fine grid's left limits, a
-    /// sliver (`Coupled::joint_eps_m`) before the middle instant as well as the end; the
-    /// shapes vary by that sliver's share of a magnet length there, some 1e-9, and the coarse
-    /// grid serves only the unit map the chord iteration corrects (`maglev::steady_entry`).
-    /// False, and the tape is left alone, where `fine` keeps no such grid (`ratio` even and
-    /// the fine steps a multiple of it, all kept).
+    /// the end of fine step ratio·K + ratio − 1. The fine ends are left limits, a sliver
+    /// (`Coupled::joint_eps_m`) before their instant: the end is what the coarse grid takes of
+    /// its own, but its middle, taken at the instant on its own, is the sliver early. Over a
+    /// magnet length that sliver moves the shapes by some 1e-8, and the coarse grid serves only
+    /// the unit map the chord iteration corrects (`maglev::steady_entry`). False, and the tape
+    /// is left alone, where `fine` keeps no such grid (`ratio` even, and `ratio · steps` steps
+    /// kept).
     pub(super) fn take_coarse_tape(
         &mut self,
         fine: &Lawson4,

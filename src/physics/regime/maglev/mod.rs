@@ -676,7 +676,7 @@ mod tests {
                     (r_t - r_o).abs() < 1e-7 * r_o,
                     "{kmh} km/h: ρ {r_t} against {r_o}"
                 );
-                // A fine grid that is not a multiple of the ratio keeps no coarse grid.
+                // A coarse grid the fine tape does not hold is refused.
                 let mut odd = Lawson4::new(&cp);
                 assert!(!odd.take_coarse_tape(&fine, COARSE_RATIO, (dt_c, coarse + 1)));
                 // The tabulated tape against a pass that computes its shapes, bit for bit.
