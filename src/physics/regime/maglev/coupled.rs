@@ -456,6 +456,15 @@ impl<'a> Coupled<'a> {
         })
     }
 
+    /// The first magnet's travel, m, where a step from t over h takes its stage shapes: its
+    /// middle, and its end's left limit (`joint_eps_m` before it).
+    pub(super) fn stage_fronts_m(&self, t: f64, h: f64) -> [f64; 2] {
+        [
+            self.v * (t + 0.5 * h),
+            self.v * (t + h) - self.joint_eps_m(),
+        ]
+    }
+
     /// A sliver of travel, m: shapes taken this far after or before a joint are its right
     /// or left limit. A point magnet's ū̇ jumps there (ψ' ≠ 0 at the support), and the
     /// first magnet's front is on a joint at every sample that starts a unit; the sliver is
@@ -1090,8 +1099,9 @@ impl Lawson4 {
         let [_, mid, end] = &mut self.sh;
         for k in 0..steps {
             let t = k as f64 * dt;
-            cp.shapes_at(cp.v * (t + 0.5 * dt), mid);
-            cp.shapes_at(cp.v * (t + dt) - cp.joint_eps_m(), end);
+            let [s_mid, s_end] = cp.stage_fronts_m(t, dt);
+            cp.shapes_at(s_mid, mid);
+            cp.shapes_at(s_end, end);
             kept.push(t, dt, [mid.view(), end.view()]);
         }
         self.tape = Tape::Replay(kept, 0);
@@ -1191,8 +1201,9 @@ impl Lawson4 {
                 let i = *next;
                 *next += 1;
                 // The kept shapes may have been taken under another surface.
-                tape.set_surface(cp, 2 * i, cp.v * (t + 0.5 * h));
-                tape.set_surface(cp, 2 * i + 1, cp.v * (t + h) - cp.joint_eps_m());
+                let [s_mid, s_end] = cp.stage_fronts_m(t, h);
+                tape.set_surface(cp, 2 * i, s_mid);
+                tape.set_surface(cp, 2 * i + 1, s_end);
                 if !rigid {
                     return Some(i);
                 }
@@ -1203,8 +1214,9 @@ impl Lawson4 {
             _ => false,
         };
         if !replayed {
-            cp.shapes_at(cp.v * (t + 0.5 * h), mid);
-            cp.shapes_at(cp.v * (t + h) - cp.joint_eps_m(), end);
+            let [s_mid, s_end] = cp.stage_fronts_m(t, h);
+            cp.shapes_at(s_mid, mid);
+            cp.shapes_at(s_end, end);
             if let Tape::Keep(kept) = &mut self.tape {
                 kept.push(t, h, [mid.view(), end.view()]);
             }
