@@ -43,4 +43,4 @@ pub use units::{G_M_S2, kmh_to_m_s, m_s_to_kmh};
 
 /// Changes whenever the computed numbers change (integrator, step rule, peak extraction), so
 /// that caches of earlier evaluations (a design study's `evaluations.jsonl`) are not replayed.
-pub const NUMERICS_REVISION: &str = "7: exponential Runge-Kutta, coupling gain max Σψ², envelope climb; maglev train by Lawson RK4 with joint limits and its peaks at the magnets' corners, its steady entry by the chord iteration on a unit map four times coarser, that map on the recorded grid's shapes";
+pub const NUMERICS_REVISION: &str = "8: exponential Runge-Kutta, coupling gain max Σψ², envelope climb; maglev train by Lawson RK4 with joint limits and its peaks at the magnets' corners, its steady entry by the chord iteration on a unit map four times coarser, that map on the recorded grid's shapes, the cars' own terms support by support";

@@ -53,9 +53,8 @@ pub(super) struct Coupled<'a> {
     /// magnets' shapes of every mode at once, the same bits as the basis's own.
     grid: Option<SpreadGrid>,
     pub(super) car: CarDynamics,
-    /// Each row a of the car's M⁻¹K and M⁻¹C as its nonzero columns (b, K_ab, C_ab), b
-    /// ascending: the right-hand side's car terms without testing the zeros at every call.
-    car_rows: Vec<Vec<(usize, f64, f64)>>,
+    /// The car's supports, for its own terms −M⁻¹(K y + C ẏ) support by support.
+    supports: Supports,
     /// Each frame's vehicle degree of freedom (`frame_dof`).
     frame_dofs: Vec<usize>,
     /// Modes a slot, slots, frames a car, cars.
@@ -133,6 +132,147 @@ impl Shapes {
     }
 }
 
+/// One car's supports as the right-hand side meets them: each frame i hangs from the cabin
+/// on a secondary spring and damper at lever arm e_i (stroke δ_i = y_c + e_i θ − y_i) and
+/// meets the guideway through its primary suspension, so −M⁻¹(K y + C ẏ) is
+/// ÿ_i = (s_i − k_p y_i − c_p ẏ_i)/m_f, ÿ_c = −Σ s_i/m_c and θ̈ = −Σ e_i s_i/J for the support
+/// forces s_i = k_s δ_i + c_s δ̇_i: `MaglevTrain::car_dynamics`' K and C, support by support
+/// (about 70 flops a car of four supports, where the matrices' 22 to 24 nonzeros took 96).
+#[derive(Clone, Debug)]
+struct Supports {
+    /// Each support's lever arm e_i ahead of the cabin's centre, m.
+    lever_m: Vec<f64>,
+    /// Whether θ is a degree of freedom (after the frames and y_c).
+    pitch: bool,
+    /// k_s, N/m, and c_s, N·s/m, of each support.
+    ks: f64,
+    cs: f64,
+    /// k_p, N/m, and c_p, N·s/m, of each frame's primary suspension.
+    kp: f64,
+    cp: f64,
+    /// 1/m_f, 1/m_c, 1/kg, and 1/J, 1/(kg·m²).
+    inv_frame_kg: f64,
+    inv_cabin_kg: f64,
+    inv_pitch_kg_m2: f64,
+}
+
+impl Supports {
+    fn of(train: &MaglevTrain, car: &CarDynamics) -> Self {
+        Supports {
+            lever_m: car.lever_m.clone(),
+            pitch: car.pitch,
+            ks: train.secondary_stiffness_n_per_m,
+            cs: train.secondary_damping_ns_per_m,
+            kp: train.primary_stiffness_n_per_m,
+            cp: train.primary_damping_ns_per_m,
+            inv_frame_kg: 1.0 / train.frame_mass_kg,
+            inv_cabin_kg: 1.0 / train.cabin_mass_kg,
+            inv_pitch_kg_m2: 1.0 / train.cabin_pitch_inertia_kg_m2,
+        }
+    }
+
+    /// One car's ÿ = −M⁻¹(K y + C ẏ) from its y and ẏ (one column).
+    #[inline(always)]
+    fn accelerations(&self, y: &[f64], yd: &[f64], ydd: &mut [f64]) {
+        if self.pitch {
+            self.one::<true>(y, yd, ydd);
+        } else {
+            self.one::<false>(y, yd, ydd);
+        }
+    }
+
+    /// `accelerations` with θ (PITCH) or without, in scalars.
+    #[inline(always)]
+    fn one<const PITCH: bool>(&self, y: &[f64], yd: &[f64], ydd: &mut [f64]) {
+        let nf = self.lever_m.len();
+        let (at, rate) = if PITCH {
+            ([y[nf], y[nf + 1]], [yd[nf], yd[nf + 1]])
+        } else {
+            ([y[nf], 0.0], [yd[nf], 0.0])
+        };
+        let (mut sum, mut moment) = (0.0, 0.0);
+        for (i, &e) in self.lever_m.iter().enumerate() {
+            let (s, acc) =
+                self.support::<PITCH>(e, [at[0], at[1], y[i]], [rate[0], rate[1], yd[i]]);
+            ydd[i] = acc;
+            sum += s;
+            if PITCH {
+                moment += e * s;
+            }
+        }
+        ydd[nf] = -sum * self.inv_cabin_kg;
+        if PITCH {
+            ydd[nf + 1] = -moment * self.inv_pitch_kg_m2;
+        }
+    }
+
+    /// Support i's force s_i = k_s δ_i + c_s δ̇_i on its frame (δ_i = y_c + e_i θ − y_i, from
+    /// [y_c, θ, y_i] and their rates; θ left out without PITCH) and the frame's ÿ_i.
+    #[inline(always)]
+    fn support<const PITCH: bool>(
+        &self,
+        e: f64,
+        [yc, th, yi]: [f64; 3],
+        [vc, vt, vi]: [f64; 3],
+    ) -> (f64, f64) {
+        let (d, dd) = if PITCH {
+            (yc + e * th - yi, vc + e * vt - vi)
+        } else {
+            (yc - yi, vc - vi)
+        };
+        let s = self.ks * d + self.cs * dd;
+        (s, (s - (self.kp * yi + self.cp * vi)) * self.inv_frame_kg)
+    }
+
+    /// `accelerations` for m columns component-major (one car's rows, component a of column
+    /// c at a·m + c).
+    #[inline(always)]
+    fn accelerations_columns(&self, y: &[f64], yd: &[f64], ydd: &mut [f64], m: usize) {
+        if self.pitch {
+            self.columns::<true>(y, yd, ydd, m);
+        } else {
+            self.columns::<false>(y, yd, ydd, m);
+        }
+    }
+
+    /// `accelerations_columns` with θ (PITCH) or without: each column's arithmetic is `one`'s
+    /// in the same order, so a column stepped with others has the bits of one stepped alone.
+    #[inline(always)]
+    fn columns<const PITCH: bool>(&self, y: &[f64], yd: &[f64], ydd: &mut [f64], m: usize) {
+        let nf = self.lever_m.len();
+        let (frames, rest) = ydd.split_at_mut(nf * m);
+        let (sum, rest) = rest.split_at_mut(m);
+        let moment = &mut rest[..if PITCH { m } else { 0 }];
+        let (yc, ydc) = (&y[nf * m..][..m], &yd[nf * m..][..m]);
+        let (th, thd) = if PITCH {
+            (&y[(nf + 1) * m..][..m], &yd[(nf + 1) * m..][..m])
+        } else {
+            (&y[..0], &yd[..0])
+        };
+        sum.fill(0.0);
+        moment.fill(0.0);
+        for (i, &e) in self.lever_m.iter().enumerate() {
+            let (yi, ydi) = (&y[i * m..][..m], &yd[i * m..][..m]);
+            let row = &mut frames[i * m..][..m];
+            for c in 0..m {
+                let (pt, vt) = if PITCH { (th[c], thd[c]) } else { (0.0, 0.0) };
+                let (s, acc) = self.support::<PITCH>(e, [yc[c], pt, yi[c]], [ydc[c], vt, ydi[c]]);
+                row[c] = acc;
+                sum[c] += s;
+                if PITCH {
+                    moment[c] += e * s;
+                }
+            }
+        }
+        for s in sum.iter_mut() {
+            *s = -*s * self.inv_cabin_kg;
+        }
+        for t in moment.iter_mut() {
+            *t = -*t * self.inv_pitch_kg_m2;
+        }
+    }
+}
+
 /// What the right-hand side also returns for recording: each frame's ū, ū̇ and force.
 #[derive(Default)]
 pub(super) struct FrameOutputs {
@@ -182,14 +322,6 @@ impl<'a> Coupled<'a> {
         };
         let car = train.car_dynamics();
         let d = car.dofs;
-        let car_rows = (0..d)
-            .map(|a| {
-                (0..d)
-                    .map(|b| (b, car.minv_k[a * d + b], car.minv_c[a * d + b]))
-                    .filter(|&(_, k, c)| k != 0.0 || c != 0.0)
-                    .collect()
-            })
-            .collect();
         let frames_per_car = train.frames_per_car();
         let frame_dofs = (0..train.cars * frames_per_car)
             .map(|f| (f / frames_per_car) * d + f % frames_per_car)
@@ -197,8 +329,8 @@ impl<'a> Coupled<'a> {
         Coupled {
             basis,
             grid: basis.spread_grid(),
+            supports: Supports::of(train, &car),
             car,
-            car_rows,
             frame_dofs,
             n: basis.len(),
             slots,
@@ -277,6 +409,12 @@ impl<'a> Coupled<'a> {
     /// ψ̄ and dψ̄/dx of every frame on every slot its magnet is on, with the first magnet's
     /// front `s_m` along its travel from slot 0's start.
     pub(super) fn shapes_at(&self, s_m: f64, sh: &mut Shapes) {
+        self.shapes_with(s_m, sh, true);
+    }
+
+    /// `shapes_at`, with the rates only where `rates` asks (else they are left as they were).
+    #[inline(always)]
+    fn shapes_with(&self, s_m: f64, sh: &mut Shapes, rates: bool) {
         let (n, ng) = (self.n, self.ng());
         let (lo, hi) = sh.scratch.split_at_mut(n);
         for (f, &a) in self.offsets_m.iter().enumerate() {
@@ -288,12 +426,12 @@ impl<'a> Coupled<'a> {
                 }
                 let at = f * ng + j * n;
                 let (mean, rate) = (&mut sh.mean[at..at + n], &mut sh.rate[at..at + n]);
+                let rate = rates.then_some(rate);
                 match &self.grid {
-                    Some(g) => g.spread_shapes(front, self.magnet_m, mean, Some(rate), lo, hi),
-                    None => {
-                        let b = self.basis;
-                        b.spread_shapes(front, self.magnet_m, mean, Some(rate), lo, hi)
-                    }
+                    Some(g) => g.spread_shapes(front, self.magnet_m, mean, rate, lo, hi),
+                    None => self
+                        .basis
+                        .spread_shapes(front, self.magnet_m, mean, rate, lo, hi),
                 }
                 if let Some(v) = self.surface_value(j, front) {
                     sh.surf[f * self.slots + j] = v;
@@ -638,13 +776,7 @@ impl<'a> Coupled<'a> {
             .zip(y.chunks_exact(d))
             .zip(yd.chunks_exact(d))
         {
-            for (r, row) in dyd.iter_mut().zip(&self.car_rows) {
-                let mut acc = 0.0;
-                for &(b, k, damp) in row {
-                    acc -= k * y[b] + damp * yd[b];
-                }
-                *r = acc;
-            }
+            self.supports.accelerations(y, yd, dyd);
         }
         let mut rec = rec;
         for f in 0..self.frames() {
@@ -697,27 +829,13 @@ impl<'a> Coupled<'a> {
     /// ÿ's own part, −M⁻¹(K y + C ẏ), car by car, into `dyd` (m columns component-major).
     #[inline(always)]
     fn car_terms(&self, y: &[f64], yd: &[f64], dyd: &mut [f64], m: usize) {
-        let d = self.car.dofs;
-        for c in 0..self.cars {
-            for (a, nonzero) in self.car_rows.iter().enumerate() {
-                let row = &mut dyd[(c * d + a) * m..][..m];
-                // From the first term, not from a cleared row (`rhs_one`'s rows start from
-                // +0: the same values, but for the sign of a zero).
-                let Some((&(b, k, damp), rest)) = nonzero.split_first() else {
-                    row.fill(0.0);
-                    continue;
-                };
-                let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
-                for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
-                    *r = -(k * yv + damp * ydv);
-                }
-                for &(b, k, damp) in rest {
-                    let (ys, yds) = (&y[(c * d + b) * m..][..m], &yd[(c * d + b) * m..][..m]);
-                    for ((r, yv), ydv) in row.iter_mut().zip(ys).zip(yds) {
-                        *r -= k * yv + damp * ydv;
-                    }
-                }
-            }
+        let dm = self.car.dofs * m;
+        for ((dyd, y), yd) in dyd
+            .chunks_exact_mut(dm)
+            .zip(y.chunks_exact(dm))
+            .zip(yd.chunks_exact(dm))
+        {
+            self.supports.accelerations_columns(y, yd, dyd, m);
         }
     }
 
@@ -823,7 +941,12 @@ impl<'a> Coupled<'a> {
         let ng = self.ng();
         (0..COUPLING_SAMPLES)
             .map(|k| {
-                self.shapes_at(self.unit_m * k as f64 / COUPLING_SAMPLES as f64, &mut sh);
+                // ψ̄ alone: the trace needs no rates.
+                self.shapes_with(
+                    self.unit_m * k as f64 / COUPLING_SAMPLES as f64,
+                    &mut sh,
+                    false,
+                );
                 (0..self.frames())
                     .map(|f| {
                         let (j0, j1) = sh.on[f];
@@ -1257,6 +1380,39 @@ impl Lawson4 {
         }
     }
 
+    /// `dst` ← E(h/2) `src` for m columns component-major: `carry` from `src` into `dst`
+    /// rather than in place (no copy of `src` first; the same products, so the same bits).
+    #[inline(always)]
+    fn carry_into(cp: &Coupled<'_>, half: &[[f64; 4]], src: &[f64], dst: &mut [f64], m: usize) {
+        let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
+        dst[..v0].copy_from_slice(&src[..v0]);
+        if n == 0 {
+            return;
+        }
+        let ((q, qd), (dq, dqd)) = (src[v0..].split_at(ng), dst[v0..].split_at_mut(ng));
+        let rotate = |p: &[f64; 4], a: f64, b: f64| (p[0] * a + p[1] * b, p[2] * a + p[3] * b);
+        let slots = (q.chunks_exact(n * m).zip(qd.chunks_exact(n * m)))
+            .zip(dq.chunks_exact_mut(n * m).zip(dqd.chunks_exact_mut(n * m)));
+        for ((qs, qds), (dqs, dqds)) in slots {
+            if m == 1 {
+                for (((a, b), (da, db)), p) in
+                    qs.iter().zip(qds).zip(dqs.iter_mut().zip(dqds)).zip(half)
+                {
+                    (*da, *db) = rotate(p, *a, *b);
+                }
+                continue;
+            }
+            let modes = (qs.chunks_exact(m).zip(qds.chunks_exact(m)))
+                .zip(dqs.chunks_exact_mut(m).zip(dqds.chunks_exact_mut(m)))
+                .zip(half);
+            for (((a, b), (da, db)), p) in modes {
+                for ((a, b), (da, db)) in a.iter().zip(b).zip(da.iter_mut().zip(db)) {
+                    (*da, *db) = rotate(p, *a, *b);
+                }
+            }
+        }
+    }
+
     /// Steps the columns `cols` (m = `forcing.len()` of them, component-major: component i
     /// of column c at `i·m + c`, each column with its forcing) from t to t + h; the start
     /// shapes must be those at t (their right limit), and those at t + h (their left limit,
@@ -1371,8 +1527,7 @@ impl Lawson4 {
         Self::carry(cp, e, tmp, m);
         cp.rhs(s1, tmp, forcing, k2, w, None);
         // k3 at E(h/2) x + h/2 k2.
-        ex.copy_from_slice(x);
-        Self::carry(cp, e, ex, m);
+        Self::carry_into(cp, e, x, ex, m);
         for ((t, x), k) in tmp.iter_mut().zip(&*ex).zip(&*k2) {
             *t = x + 0.5 * h * k;
         }
@@ -1607,6 +1762,66 @@ pub(super) mod tests {
                     a.to_bits() == b.to_bits(),
                     "component {i}: {a:e} against {b:e}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn the_supports_give_the_cars_matrices_terms_and_a_column_among_others_its_own_bits() {
+        // `Supports` computes −M⁻¹(K y + C ẏ) support by support; `car_dynamics` assembles
+        // K and C from the same supports. They must agree to rounding: the products differ in
+        // their association alone, so to 1e-13 of the terms' own size (Σ|M⁻¹K_ab y_b| +
+        // |M⁻¹C_ab ẏ_b|, a few ulps of the largest). With and without the pitch (four
+        // supports along the car; one at its centre), and the columns' path at m = 5 must give
+        // each column the one-column path's bits.
+        let pitched = train();
+        let centred = MaglevTrain {
+            cars: 1,
+            secondary_positions_m: vec![12.75],
+            frame_positions_m: vec![12.75],
+            ..train()
+        };
+        for t in [pitched, centred] {
+            let car = t.car_dynamics();
+            assert_eq!(car.pitch, t.frame_positions_m.len() > 1);
+            let sup = Supports::of(&t, &car);
+            let d = car.dofs;
+            let m = 5;
+            let state = |i: usize| 1e-3 * ((i * 7919 % 1009) as f64 / 1009.0 - 0.5);
+            let (y, yd): (Vec<f64>, Vec<f64>) = ((0..d * m).map(state).collect(), {
+                (0..d * m).map(|i| state(i + 501) * 50.0).collect()
+            });
+            let mut cols = vec![f64::NAN; d * m];
+            sup.accelerations_columns(&y, &yd, &mut cols, m);
+            for c in 0..m {
+                let (yc, ydc): (Vec<f64>, Vec<f64>) = (
+                    (0..d).map(|a| y[a * m + c]).collect(),
+                    (0..d).map(|a| yd[a * m + c]).collect(),
+                );
+                let mut one = vec![f64::NAN; d];
+                sup.accelerations(&yc, &ydc, &mut one);
+                for a in 0..d {
+                    let (mut want, mut size) = (0.0, 0.0);
+                    for b in 0..d {
+                        let (k, damp) = (
+                            car.minv_k[a * d + b] * yc[b],
+                            car.minv_c[a * d + b] * ydc[b],
+                        );
+                        want -= k + damp;
+                        size += k.abs() + damp.abs();
+                    }
+                    assert!(size > 0.0, "row {a} has no terms");
+                    assert!(
+                        (one[a] - want).abs() <= 1e-13 * size,
+                        "dof {a}, column {c}: {:e} against the matrices' {want:e} (terms {size:e})",
+                        one[a]
+                    );
+                    assert_eq!(
+                        cols[a * m + c].to_bits(),
+                        one[a].to_bits(),
+                        "dof {a}, column {c}"
+                    );
+                }
             }
         }
     }

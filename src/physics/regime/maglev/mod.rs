@@ -97,16 +97,18 @@ pub fn maglev_steady(
     speed_m_s: f64,
     analysis: &Analysis,
 ) -> Result<SteadyState> {
-    Ok(steady_with_points(system, train, speed_m_s, analysis)?.0)
+    Ok(steady_with_points(system, train, speed_m_s, analysis, false)?.0)
 }
 
 /// `maglev_steady`, with the period's comfort record at every cabin point (each car's nose,
-/// centre and tail, with the frame nearest each), not only at the worst.
+/// centre and tail, with the frame nearest each), not only at the worst, where `points` asks
+/// for them (none otherwise: the spectral regime alone reads them).
 fn steady_with_points(
     system: &System,
     train: &MaglevTrain,
     speed_m_s: f64,
     analysis: &Analysis,
+    points: bool,
 ) -> Result<(SteadyState, Vec<CabinRecord>)> {
     check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
@@ -128,7 +130,8 @@ fn steady_with_points(
     let modal = unit_history(&cp, train, &run, &x, dt, steps);
     let vs = VehicleSeries::new(&cp, train, &run, 0..steps + 1, dt);
     let s = summarise(&cp, &vs, &modal, vs.worst_cabin(), dt, true, analysis);
-    let points = (0..vs.cabin_points())
+    let cabin_points = if points { vs.cabin_points() } else { 0 };
+    let points = (0..cabin_points)
         .map(|c| vs.record(&cp, c, dt, true))
         .collect();
     let steady = SteadyState {

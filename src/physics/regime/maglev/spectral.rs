@@ -136,7 +136,7 @@ pub fn maglev_spectral(
 ) -> Result<(CabinSpectra, usize)> {
     let mut periodic = system.clone();
     periodic.roughness = None;
-    let (_, points) = steady_with_points(&periodic, train, speed_m_s, analysis)?;
+    let (_, points) = steady_with_points(&periodic, train, speed_m_s, analysis, true)?;
     let basis = system.guideway.modal_basis()?;
     // The random part alone: no weight, and the level surface for the homogeneous columns.
     let random = |surface| {
