@@ -150,13 +150,14 @@ struct Supports {
     /// k_p, N/m, and c_p, N·s/m, of each frame's primary suspension.
     kp: f64,
     cp: f64,
-    /// 1/m_f, 1/m_c, 1/kg, and 1/J, 1/(kg·m²).
+    /// 1/m_f and 1/m_c, 1/kg, and 1/J, 1/(kg·m²).
     inv_frame_kg: f64,
     inv_cabin_kg: f64,
     inv_pitch_kg_m2: f64,
 }
 
 impl Supports {
+    /// The supports of `train`'s cars, whose K and C are `car`'s.
     fn of(train: &MaglevTrain, car: &CarDynamics) -> Self {
         Supports {
             lever_m: car.lever_m.clone(),
@@ -1769,11 +1770,12 @@ pub(super) mod tests {
     #[test]
     fn the_supports_give_the_cars_matrices_terms_and_a_column_among_others_its_own_bits() {
         // `Supports` computes −M⁻¹(K y + C ẏ) support by support; `car_dynamics` assembles
-        // K and C from the same supports. They must agree to rounding: the products differ in
-        // their association alone, so to 1e-13 of the terms' own size (Σ|M⁻¹K_ab y_b| +
-        // |M⁻¹C_ab ẏ_b|, a few ulps of the largest). With and without the pitch (four
-        // supports along the car; one at its centre), and the columns' path at m = 5 must give
-        // each column the one-column path's bits.
+        // K and C from the same supports. They must agree to rounding, the sums being
+        // associated differently and M⁻¹ applied at another point: to 1e-14 of the terms' own
+        // size (Σ|M⁻¹K_ab y_b| + |M⁻¹C_ab ẏ_b|; measured 6e-16, so some 16 times that for other
+        // trains' cancellations, while a wrong or missing term is of the order of a term).
+        // With and without the pitch (four supports along the car; one at its centre), and
+        // the columns' path at m = 5 must give each column the one-column path's bits.
         let pitched = train();
         let centred = MaglevTrain {
             cars: 1,
@@ -1812,7 +1814,7 @@ pub(super) mod tests {
                     }
                     assert!(size > 0.0, "row {a} has no terms");
                     assert!(
-                        (one[a] - want).abs() <= 1e-13 * size,
+                        (one[a] - want).abs() <= 1e-14 * size,
                         "dof {a}, column {c}: {:e} against the matrices' {want:e} (terms {size:e})",
                         one[a]
                     );
