@@ -3,45 +3,25 @@
 //! report's own route to the steady state (§3.1): march unit after unit until the entry state
 //! repeats.
 
-use serde::{Deserialize, Serialize};
-
+use super::analysis::Analysis;
+use super::outcome::FromRest;
 use super::peaks::summarise;
-use super::{Analysis, crossing, prepare, state_scales};
+use super::point::{Point, state_scales};
 use crate::error::{Error, Result, invalid};
 use crate::physics::System;
 use crate::physics::crossing::{ColumnRecords, ColumnStart, Crossing};
 use crate::physics::excitation::Profile;
-use crate::physics::response::{CabinRecord, History, Peaks};
+use crate::physics::response::{CabinRecord, Peaks};
 use crate::physics::vehicle::VehicleState;
 
-/// The crossing of N units from rest.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FromRest {
-    /// Peaks on each unit in turn.
-    pub per_unit: Vec<Peaks>,
-    /// Vehicle state entering each unit, and leaving the last (N + 1 entries).
-    pub entry_states: Vec<Vec<f64>>,
-    /// Time steps per unit crossing.
-    pub steps_per_unit: usize,
-    /// The time step, s.
-    pub time_step_s: f64,
-    /// Histories on the last unit.
-    pub history: Option<History>,
-    /// The vehicle's signals over the whole run.
-    pub record: CabinRecord,
-}
-
 /// The vehicle enters the first unit in static equilibrium on a level approach and crosses
-/// `units` identical units, each at rest when reached (a maglev train: `maglev_from_rest`).
-pub fn from_rest(
+/// `units` identical units, each at rest when reached.
+pub(super) fn point_from_rest(
     system: &System,
     speed_m_s: f64,
     units: usize,
     analysis: &Analysis,
 ) -> Result<FromRest> {
-    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
-        return super::maglev::maglev_from_rest(system, t, speed_m_s, units, analysis);
-    }
     march(system, speed_m_s, units, None, analysis)
 }
 
@@ -49,17 +29,13 @@ pub fn from_rest(
 /// `units` units, each at rest when reached, on the line's profile (realisation `k` of its
 /// roughness, its measured profile and its vertical curves, continuous along the line) on top
 /// of any per-span irregularity.
-pub fn line(
+pub(super) fn point_line(
     system: &System,
     speed_m_s: f64,
     units: usize,
     k: usize,
     analysis: &Analysis,
 ) -> Result<FromRest> {
-    // A maglev train's run carries the units under it (`regime::maglev`).
-    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
-        return super::maglev::maglev_line(system, t, speed_m_s, units, k, analysis);
-    }
     let length = units as f64 * system.guideway.unit_length_m();
     let profile = system.line_profile(length, k)?;
     march(
@@ -82,8 +58,8 @@ fn march(
     if units == 0 || units > 100_000 {
         return Err(invalid("units", units, "a whole number from 1 to 100000"));
     }
-    let p = prepare(system, speed_m_s, analysis)?;
-    let mut cr = crossing(&p, system, speed_m_s, analysis)?;
+    let p = Point::prepare(system, speed_m_s, analysis)?;
+    let mut cr = p.crossing(system, speed_m_s, analysis)?;
     let unit_length = system.guideway.unit_length_m();
     let mut z = VehicleState::zeros();
     let mut per_unit = Vec::with_capacity(units);
@@ -156,15 +132,15 @@ fn march_crossing(
 /// the peaks of one more crossing. Returns the steady peaks and the units crossed. An
 /// independent route to the steady state, and the baseline the direct fixed point is
 /// benchmarked against.
-pub fn march_to_steady(
+pub(super) fn march_to_steady(
     system: &System,
     speed_m_s: f64,
     tolerance: f64,
     max_units: usize,
     analysis: &Analysis,
 ) -> Result<(Peaks, usize)> {
-    let p = prepare(system, speed_m_s, analysis)?;
-    let cr = crossing(&p, system, speed_m_s, analysis)?;
+    let p = Point::prepare(system, speed_m_s, analysis)?;
+    let cr = p.crossing(system, speed_m_s, analysis)?;
     let scales = state_scales(system);
     let nz = p.ss.states;
     let mut z = VehicleState::zeros();

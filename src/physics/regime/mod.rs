@@ -1,168 +1,153 @@
-//! Regimes: the periodic steady state over identical units (§3.1), found directly as the
-//! fixed point of the unit-to-unit map, and the transient crossing of N units from rest.
+//! Regimes: how a case is run. The periodic steady state over identical units (§3.1), found
+//! directly as the fixed point of the unit-to-unit map; the transient crossing of N units from
+//! rest, over identical units or along a line; the stationary ride over random roughness.
 //!
-//! - `steady`: the fixed point of the unit map and what it says about settling;
-//! - `from_rest`: N units from rest, and the report's own march to the steady state;
-//! - `peaks`: combining a crossing's columns into peaks and histories.
+//! This file is the hallway: every regime's entry point dispatches on the vehicle here, once,
+//! to the rooms that know it:
+//! - `steady`, `from_rest`, `spectral` (with `point`): a point vehicle, stepped by
+//!   `physics::crossing`;
+//! - `train`: a train of constant forces, whose passage over one unit is its steady state;
+//! - `maglev`: the distributed-magnet train, whose state carries the units under it;
+//!
+//! and below them what they share: `analysis` (how a case is analysed), `outcome` (what the
+//! regimes return), `fixed_point` (the unit map's fixed point and spectral radius), `bloch`
+//! (the spectral routes' quadrature and Bloch lines) and `peaks` (a crossing's peaks and
+//! histories).
 
+mod analysis;
+mod bloch;
+mod fixed_point;
 mod from_rest;
 mod maglev;
+mod outcome;
 mod peaks;
+mod point;
 mod spectral;
 mod steady;
 mod train;
 
-pub use from_rest::{FromRest, from_rest, line, march_to_steady};
-pub use maglev::{maglev_from_rest, maglev_line, maglev_steady};
+pub use analysis::Analysis;
+pub use bloch::{FLOQUET_PANELS, RIGID_PANELS};
+pub use fixed_point::Radius;
+pub use outcome::{FromRest, Spectral, SpectralRoute, SteadyState};
 pub use peaks::free_propagator;
-pub use spectral::{FLOQUET_PANELS, RIGID_PANELS, Spectral, SpectralRoute, spectral};
-pub use steady::{SteadyState, steady_state};
-pub use train::train_passage;
-
-use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
 use crate::physics::System;
-use crate::physics::crossing::{ContactVelocity, Coupling, Crossing, Resolution};
-use crate::physics::guideway::ModalBasis;
-use crate::physics::vehicle::VehicleStateSpace;
+use crate::physics::excitation::Roughness;
+use crate::physics::response::Peaks;
+use crate::physics::vehicle::Vehicle;
 
-/// How a case is analysed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Analysis {
-    /// Whether the vehicle's dynamic force loads the guideway.
-    pub coupling: Coupling,
-    /// How the contact velocity is formed.
-    pub contact_velocity: ContactVelocity,
-    /// Time-step control.
-    pub resolution: Resolution,
-    /// Deflection stations per span for `deflection_max_m` (at least 2).
-    pub stations_per_span: usize,
-    /// Keep time histories.
-    pub keep_history: bool,
-}
-
-impl Default for Analysis {
-    fn default() -> Self {
-        Analysis {
-            coupling: Coupling::Coupled,
-            contact_velocity: ContactVelocity::Total,
-            resolution: Resolution::default(),
-            stations_per_span: 20,
-            keep_history: false,
-        }
+/// The periodic steady crossing at `speed_m_s`, found directly as the fixed point of the
+/// unit-to-unit map (a train of forces: its passage over one unit, which is its steady state).
+pub fn steady_state(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<SteadyState> {
+    match &system.vehicle {
+        Vehicle::ForceTrain(t) => train::train_passage(system, t, speed_m_s, analysis),
+        Vehicle::MaglevTrain(t) => maglev::maglev_steady(system, t, speed_m_s, analysis),
+        _ => steady::point_steady(system, speed_m_s, analysis),
     }
 }
 
-impl Analysis {
-    /// The same analysis with another coupling.
-    pub fn with_coupling(mut self, coupling: Coupling) -> Self {
-        self.coupling = coupling;
-        self
-    }
-    /// The same analysis, keeping time histories.
-    pub fn with_history(mut self) -> Self {
-        self.keep_history = true;
-        self
-    }
-    /// The same analysis with another time-step control.
-    pub fn with_resolution(mut self, resolution: Resolution) -> Self {
-        self.resolution = resolution;
-        self
-    }
-    /// The same analysis with another contact-velocity form.
-    pub fn with_contact_velocity(mut self, cv: ContactVelocity) -> Self {
-        self.contact_velocity = cv;
-        self
+/// The vehicle enters the first unit in static equilibrium on a level approach and crosses
+/// `units` identical units, each at rest when reached.
+pub fn from_rest(
+    system: &System,
+    speed_m_s: f64,
+    units: usize,
+    analysis: &Analysis,
+) -> Result<FromRest> {
+    match &system.vehicle {
+        Vehicle::ForceTrain(_) => refuse_force_train(system, speed_m_s),
+        Vehicle::MaglevTrain(t) => maglev::maglev_from_rest(system, t, speed_m_s, units, analysis),
+        _ => from_rest::point_from_rest(system, speed_m_s, units, analysis),
     }
 }
 
-/// The scale of each vehicle state for convergence tests: y_m for displacements, y_m ω_1 for
-/// velocities (on a rigid guideway, which has neither, 1 mm and 1 mm · 2π·1 Hz).
-fn state_scales(system: &System) -> [f64; 4] {
-    let ym = system.reference_deflection_m().unwrap_or(1e-3);
-    let w1 = system
-        .guideway
-        .first_omega_rad_s()
-        .unwrap_or(2.0 * std::f64::consts::PI);
-    [ym, ym * w1, ym, ym * w1]
-}
-
-/// What every regime needs before it crosses a unit: the modal basis and the vehicle's state
-/// space.
-struct Prepared {
-    basis: ModalBasis,
-    ss: VehicleStateSpace,
-}
-
-/// The checks every regime starts with: a valid system at a finite speed above zero.
-fn check_speed(system: &System, speed_m_s: f64) -> Result<()> {
-    system.validate()?;
-    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
-        return Err(invalid("speed_m_s", speed_m_s, "a finite number > 0"));
+/// A line run: the vehicle enters in static equilibrium on a level approach and crosses
+/// `units` units, each at rest when reached, on the line's profile (realisation `k` of its
+/// roughness, its measured profile and its vertical curves, continuous along the line) on top
+/// of any per-span irregularity.
+pub fn line(
+    system: &System,
+    speed_m_s: f64,
+    units: usize,
+    k: usize,
+    analysis: &Analysis,
+) -> Result<FromRest> {
+    match &system.vehicle {
+        Vehicle::ForceTrain(_) => refuse_force_train(system, speed_m_s),
+        Vehicle::MaglevTrain(t) => maglev::maglev_line(system, t, speed_m_s, units, k, analysis),
+        _ => from_rest::point_line(system, speed_m_s, units, k, analysis),
     }
-    Ok(())
 }
 
-fn prepare(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<Prepared> {
-    check_speed(system, speed_m_s)?;
-    // The crossing carries one contact point; a train's steady state is `train_passage` or
-    // `maglev_steady`, a maglev train's run from rest `maglev_from_rest`.
-    if system.vehicle.is_train() {
+/// The stationary spectra of the vehicle's signals over `roughness` at `speed_m_s`.
+pub fn spectral(
+    system: &System,
+    roughness: &Roughness,
+    speed_m_s: f64,
+    analysis: &Analysis,
+) -> Result<Spectral> {
+    roughness.validate()?;
+    if system.measured.is_some() || system.alignment.is_some() {
         return Err(invalid(
             "regime",
-            "a train",
-            "\"steady\" for a train: a train of forces' passage over one unit is the whole \
-             answer; a maglev train's line runs are not built yet (docs/model.md §12)",
+            "spectral",
+            "a random profile alone: a measured profile or a vertical curve needs the line regime",
         ));
     }
-    if analysis.stations_per_span < 2 {
-        return Err(invalid(
-            "stations_per_span",
-            analysis.stations_per_span,
-            "at least 2",
-        ));
+    match &system.vehicle {
+        Vehicle::ForceTrain(_) => refuse_force_train(system, speed_m_s),
+        Vehicle::MaglevTrain(t) => {
+            maglev::maglev_spectral_case(system, t, roughness, speed_m_s, analysis)
+        }
+        _ => spectral::point_spectral(system, roughness, speed_m_s, analysis),
     }
-    Ok(Prepared {
-        basis: system.guideway.modal_basis()?,
-        ss: system.vehicle.state_space(),
-    })
-}
-
-fn crossing<'a>(
-    p: &'a Prepared,
-    system: &System,
-    speed: f64,
-    a: &Analysis,
-) -> Result<Crossing<'a>> {
-    Crossing::new(
-        &p.basis,
-        &p.ss,
-        system.irregularity.as_deref(),
-        a.coupling,
-        a.contact_velocity,
-        speed,
-        &a.resolution,
-        system.line_wavenumber_rad_per_m(),
-    )
 }
 
 /// The time steps per unit `steady_state` and `from_rest` would use for this case.
 pub fn time_steps(system: &System, speed_m_s: f64, analysis: &Analysis) -> Result<usize> {
-    if let crate::physics::vehicle::Vehicle::ForceTrain(t) = &system.vehicle {
-        return Ok(train_passage(system, t, speed_m_s, analysis)?.steps_per_unit);
+    match &system.vehicle {
+        Vehicle::ForceTrain(t) => {
+            Ok(train::train_passage(system, t, speed_m_s, analysis)?.steps_per_unit)
+        }
+        Vehicle::MaglevTrain(t) => maglev::maglev_time_steps(system, t, speed_m_s, analysis),
+        _ => point::Point::prepare(system, speed_m_s, analysis)?
+            .time_steps(system, speed_m_s, analysis),
     }
-    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
-        return maglev::maglev_time_steps(system, t, speed_m_s, analysis);
+}
+
+/// The report's method (§3.1) for a point vehicle: cross units from rest, integrating the
+/// state only, until the entry state repeats to `tolerance` (displacements in y_m, velocities
+/// in y_m ω_1), then take the peaks of one more crossing. Returns the steady peaks and the
+/// units crossed. An independent route to the steady state, and the baseline the direct
+/// fixed point is benchmarked against.
+pub fn march_to_steady(
+    system: &System,
+    speed_m_s: f64,
+    tolerance: f64,
+    max_units: usize,
+    analysis: &Analysis,
+) -> Result<(Peaks, usize)> {
+    if system.vehicle.is_train() {
+        return refuse_train(system, speed_m_s);
     }
-    let p = prepare(system, speed_m_s, analysis)?;
-    crate::physics::crossing::steps_per_unit(
-        &p.basis,
-        &p.ss,
-        system.irregularity.as_deref(),
-        system.line_wavenumber_rad_per_m(),
-        analysis.coupling,
-        speed_m_s,
-        &analysis.resolution,
-    )
+    from_rest::march_to_steady(system, speed_m_s, tolerance, max_units, analysis)
+}
+
+/// A train of forces runs the steady regime alone: its passage over one unit is the whole
+/// answer.
+fn refuse_force_train<T>(system: &System, speed_m_s: f64) -> Result<T> {
+    refuse_train(system, speed_m_s)
+}
+
+/// The crossing's regimes carry one contact point: a train's are its own.
+fn refuse_train<T>(system: &System, speed_m_s: f64) -> Result<T> {
+    analysis::check_speed(system, speed_m_s)?;
+    Err(invalid(
+        "regime",
+        "a train",
+        "\"steady\" for a train: a train of forces' passage over one unit is the whole \
+         answer; a maglev train's line runs are not built yet (docs/model.md §12)",
+    ))
 }

@@ -9,7 +9,7 @@ use crate::physics::response::{
 };
 use crate::physics::vehicle::VehicleKind;
 
-use super::Analysis;
+use super::analysis::Analysis;
 
 /// The combined modal coordinates q[s * n + j] over the crossing and the free vibration after
 /// it, with their sample times.

@@ -19,108 +19,31 @@
 //! state's own lines), which is uncorrelated with the random part.
 
 use nalgebra::{Complex, DMatrix, DVector};
-use serde::{Deserialize, Serialize};
 
-use super::{Analysis, prepare, steady_state};
-use crate::error::{Error, Result, invalid};
+use super::analysis::Analysis;
+use super::bloch::{FLOQUET_PANELS, RIGID_PANELS, add_bloch_lines, log_quadrature_nodes};
+use super::outcome::{Spectral, SpectralRoute};
+use super::point::Point;
+use super::steady::point_steady;
+use crate::error::{Error, Result};
 use crate::physics::System;
 use crate::physics::crossing::{ColumnRecords, ColumnStart, Crossing, channel, unit_vehicle_state};
-use crate::physics::excitation::{Profile, Roughness, log_quadrature};
+use crate::physics::excitation::{Profile, Roughness};
 use crate::physics::response::CabinSpectra;
 use crate::physics::vehicle::VehicleState;
-use crate::signal::LineSpectrum;
-use crate::signal::spectrum::fft_in_place;
 
-/// How a spectral case was computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SpectralRoute {
-    /// The closed-form frequency response of the vehicle on a rigid guideway.
-    RigidClosedForm,
-    /// Floquet-Bloch lines of the periodic vehicle-guideway system, one crossing each.
-    FloquetLines,
-}
-
-impl SpectralRoute {
-    /// Its key in summaries.
-    pub fn name(self) -> &'static str {
-        match self {
-            SpectralRoute::RigidClosedForm => "rigid-closed-form",
-            SpectralRoute::FloquetLines => "floquet-lines",
-        }
-    }
-}
-
-/// The spectral solution of one case.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Spectral {
-    /// The vehicle's signals as mean-square lines: the random part plus the periodic one.
-    pub spectra: CabinSpectra,
-    /// The route taken.
-    pub route: SpectralRoute,
-    /// Ω quadrature nodes (spectral lines of the roughness) used.
-    pub lines: usize,
-    /// Time steps per unit crossing (flexible guideway; 0 on a rigid one).
-    pub steps_per_unit: usize,
-}
-
-/// Ω panels (4 Gauss-Legendre nodes each, log-spaced) over the band on a rigid guideway: the
-/// closed form is cheap, so enough for the sharpest suspension resonance a design may reach
-/// (ζ = 0.05, a relative width of 10 %, against panels of ln(80)/96 = 4.6 %).
-pub const RIGID_PANELS: usize = 96;
-/// Ω panels on a flexible guideway: each node costs two crossings. 12 panels (48 lines) give a_w
-/// within 2e-5 and the r.m.s. strokes within 1e-3 of 48 panels for TR06 at 200 and 400 km/h,
-/// baseline and softest suspension (measured; docs/performance.md).
-pub const FLOQUET_PANELS: usize = 12;
-
-/// The stationary spectra of the vehicle's signals over `roughness` at `speed_m_s`.
-pub fn spectral(
+/// A point vehicle's stationary spectra over `roughness` at `speed_m_s` (the roughness and
+/// the system already checked by the hallway, `regime::spectral`).
+pub(super) fn point_spectral(
     system: &System,
     roughness: &Roughness,
     speed_m_s: f64,
     analysis: &Analysis,
 ) -> Result<Spectral> {
-    roughness.validate()?;
-    if system.measured.is_some() || system.alignment.is_some() {
-        return Err(invalid(
-            "regime",
-            "spectral",
-            "a random profile alone: a measured profile or a vertical curve needs the line regime",
-        ));
-    }
-    // A maglev train's map carries the units under it (`maglev::spectral`).
-    if let crate::physics::vehicle::Vehicle::MaglevTrain(t) = &system.vehicle {
-        if !system.guideway.is_flexible() {
-            if system.irregularity.is_some() {
-                return Err(invalid(
-                    "irregularity",
-                    "a per-span profile",
-                    "random roughness alone under a maglev train on a rigid guideway (its steady \
-                     ride over a per-span profile there is not built)",
-                ));
-            }
-            let nodes = log_quadrature_nodes(roughness, RIGID_PANELS);
-            return Ok(Spectral {
-                spectra: super::maglev::maglev_rigid_spectral(t, roughness, speed_m_s, &nodes),
-                route: SpectralRoute::RigidClosedForm,
-                lines: nodes.len(),
-                steps_per_unit: 0,
-            });
-        }
-        let nodes = log_quadrature_nodes(roughness, FLOQUET_PANELS);
-        let (spectra, steps) =
-            super::maglev::maglev_spectral(system, t, roughness, speed_m_s, analysis, &nodes)?;
-        return Ok(Spectral {
-            spectra,
-            route: SpectralRoute::FloquetLines,
-            lines: nodes.len(),
-            steps_per_unit: steps,
-        });
-    }
     // The periodic part: the weight crossing the spans, and any per-span irregularity.
     let mut periodic = system.clone();
     periodic.roughness = None;
-    let steady = steady_state(&periodic, speed_m_s, analysis)?;
+    let steady = point_steady(&periodic, speed_m_s, analysis)?;
     let mut spectra = CabinSpectra::of_record(&steady.record);
     let (random, route, lines, steps) = if !system.guideway.is_flexible() {
         let nodes = log_quadrature_nodes(roughness, RIGID_PANELS);
@@ -142,11 +65,6 @@ pub fn spectral(
         lines,
         steps_per_unit: steps,
     })
-}
-
-fn log_quadrature_nodes(roughness: &Roughness, panels: usize) -> Vec<(f64, f64)> {
-    let (lo, hi) = roughness.band_rad_m();
-    log_quadrature(lo, hi, panels)
 }
 
 /// The rigid guideway: S(Ω) dΩ |H(Ωv)|² at Ωv/2π for every node.
@@ -219,7 +137,7 @@ fn floquet_lines(
     analysis: &Analysis,
     nodes: &[(f64, f64)],
 ) -> Result<(CabinSpectra, usize)> {
-    let p = prepare(system, speed_m_s, analysis)?;
+    let p = Point::prepare(system, speed_m_s, analysis)?;
     // The random part alone: no weight, no pulsation, no per-span irregularity.
     let mut ss = p.ss.clone();
     ss.weight_n = 0.0;
@@ -309,34 +227,4 @@ fn floquet_lines(
 /// nalgebra's complex number as rustfft's (the same num-complex type under two paths).
 fn to_fft(c: Complex<f64>) -> rustfft::num_complex::Complex<f64> {
     rustfft::num_complex::Complex::new(c.re, c.im)
-}
-
-/// The Fourier lines P_m of one period of p(t) (N samples, transformed in place), each at
-/// |Ωv/2π + m'/T| with mean square S dΩ |P_m|²; lines below 1e-12 of the largest are dropped
-/// (they change no r.m.s. value in its twelfth digit and would only slow the weighting).
-pub(super) fn add_bloch_lines(
-    target: &mut LineSpectrum,
-    p_t: &mut [rustfft::num_complex::Complex<f64>],
-    w: f64,
-    t_unit: f64,
-    density: f64,
-) {
-    let n = p_t.len();
-    fft_in_place(p_t);
-    let scale = 1.0 / (n as f64 * n as f64);
-    let largest = p_t.iter().map(|x| x.norm_sqr()).fold(0.0, f64::max) * scale;
-    for (m, x) in p_t.iter().enumerate() {
-        let pw = x.norm_sqr() * scale;
-        if pw <= 1e-12 * largest {
-            continue;
-        }
-        let harmonic = if m <= n / 2 {
-            m as f64
-        } else {
-            m as f64 - n as f64
-        };
-        let f = (w + 2.0 * std::f64::consts::PI * harmonic / t_unit) / (2.0 * std::f64::consts::PI);
-        target.f_hz.push(f.abs());
-        target.mean_square.push(density * pw);
-    }
 }

@@ -13,9 +13,9 @@
 //! peaks, as in the crossing. The peaks run from the front's arrival until the last load has left and travelled one
 //! more unit length.
 
-use super::Analysis;
+use super::analysis::{Analysis, check_speed};
+use super::outcome::SteadyState;
 use super::peaks::{ModalSeries, deflection_peaks, free_propagator};
-use super::steady::SteadyState;
 use crate::error::{Error, Result};
 use crate::physics::System;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
@@ -28,13 +28,13 @@ const TRAIN_RATE_DT: f64 = 0.05;
 const MIN_STEPS_PER_UNIT: usize = 400;
 
 /// The passage of a force train over one unit at `speed_m_s`: its peaks and histories.
-pub fn train_passage(
+pub(super) fn train_passage(
     system: &System,
     train: &ForceTrain,
     speed_m_s: f64,
     analysis: &Analysis,
 ) -> Result<SteadyState> {
-    super::check_speed(system, speed_m_s)?;
+    check_speed(system, speed_m_s)?;
     let basis = system.guideway.modal_basis()?;
     let (n, v) = (basis.len(), speed_m_s);
     let unit = basis.unit_length_m();

@@ -3,8 +3,9 @@
 
 use std::ops::Range;
 
-use super::coupled::{Coupled, FrameOutputs, Lawson4};
-use crate::physics::regime::Analysis;
+use super::coupled::{Coupled, FrameOutputs};
+use super::stepper::Lawson4;
+use crate::physics::regime::analysis::Analysis;
 use crate::physics::regime::peaks::{ModalSeries, deflection_peaks};
 use crate::physics::response::{CabinRecord, History, Peaks, refined_abs_max, refined_max};
 use crate::physics::vehicle::MaglevTrain;

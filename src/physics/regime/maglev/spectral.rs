@@ -12,16 +12,58 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::coupled::{Coupled, Lawson4, Surface};
+use super::coupled::{Coupled, Slots, Surface};
+use super::layout::{coupled, embed_index, shift};
 use super::series::{VehicleSeries, record_run};
-use super::{Slots, coupled, embed_index, shift, steady_with_points, time_grid};
-use crate::error::{Error, Result};
+use super::steady::steady_with_points;
+use super::stepper::{Lawson4, time_grid};
+use crate::error::{Error, Result, invalid};
 use crate::physics::System;
 use crate::physics::excitation::Roughness;
-use crate::physics::regime::Analysis;
-use crate::physics::regime::spectral::add_bloch_lines;
+use crate::physics::regime::analysis::Analysis;
+use crate::physics::regime::bloch::{
+    FLOQUET_PANELS, RIGID_PANELS, add_bloch_lines, log_quadrature_nodes,
+};
+use crate::physics::regime::outcome::{Spectral, SpectralRoute};
 use crate::physics::response::{CabinRecord, CabinSpectra};
 use crate::physics::vehicle::MaglevTrain;
+
+/// A maglev train's stationary spectra over `roughness` at `speed_m_s`: in closed form on a
+/// rigid guideway (`maglev_rigid_spectral`), by Floquet-Bloch lines on a flexible one
+/// (`maglev_spectral`).
+pub(in crate::physics::regime) fn maglev_spectral_case(
+    system: &System,
+    train: &MaglevTrain,
+    roughness: &Roughness,
+    speed_m_s: f64,
+    analysis: &Analysis,
+) -> Result<Spectral> {
+    if !system.guideway.is_flexible() {
+        if system.irregularity.is_some() {
+            return Err(invalid(
+                "irregularity",
+                "a per-span profile",
+                "random roughness alone under a maglev train on a rigid guideway (its steady \
+                 ride over a per-span profile there is not built)",
+            ));
+        }
+        let nodes = log_quadrature_nodes(roughness, RIGID_PANELS);
+        return Ok(Spectral {
+            spectra: maglev_rigid_spectral(train, roughness, speed_m_s, &nodes),
+            route: SpectralRoute::RigidClosedForm,
+            lines: nodes.len(),
+            steps_per_unit: 0,
+        });
+    }
+    let nodes = log_quadrature_nodes(roughness, FLOQUET_PANELS);
+    let (spectra, steps) = maglev_spectral(system, train, roughness, speed_m_s, analysis, &nodes)?;
+    Ok(Spectral {
+        spectra,
+        route: SpectralRoute::FloquetLines,
+        lines: nodes.len(),
+        steps_per_unit: steps,
+    })
+}
 
 /// The train's stationary spectra over `roughness` at `speed_m_s` on rigid ground, in closed
 /// form at the Ω quadrature `nodes`: the cars ride apart (nothing couples them there), each
@@ -30,7 +72,7 @@ use crate::physics::vehicle::MaglevTrain;
 /// frames' rows is solved at ω = Ωv (the car of `MaglevTrain::car_dynamics`). The spectra are
 /// those of the cabin point (nose, centre or tail) of the largest r.m.s. acceleration, with
 /// the frame nearest it; the weight is static there, so there is no periodic part.
-pub fn maglev_rigid_spectral(
+fn maglev_rigid_spectral(
     train: &MaglevTrain,
     roughness: &Roughness,
     speed_m_s: f64,
@@ -126,7 +168,7 @@ fn channels(r: CabinRecord) -> [Vec<f64>; 4] {
 /// cabin point (with the frame nearest it) of the largest r.m.s. acceleration, the periodic
 /// part (the weight over the spans and any per-span irregularity) and the random one added:
 /// the spectra, and the steps a unit the random part took.
-pub fn maglev_spectral(
+fn maglev_spectral(
     system: &System,
     train: &MaglevTrain,
     roughness: &Roughness,
