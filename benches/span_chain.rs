@@ -80,7 +80,8 @@ fn three_span_maglev_train(c: &mut Criterion) {
         2.0 * std::f64::consts::PI * 0.8,
     );
     let frames = maglev_design::physics::vehicle::MaglevTrain::evenly_spaced(25.5, 4);
-    let train = maglev_design::physics::vehicle::MaglevTrain {
+    use maglev_design::physics::vehicle::{Levitation, MaglevTrain, Passive};
+    let train = MaglevTrain {
         cars: 2,
         car_length_m: 25.5,
         secondary_positions_m: frames.clone(),
@@ -89,8 +90,10 @@ fn three_span_maglev_train(c: &mut Criterion) {
         frame_mass_kg: mf,
         cabin_mass_kg: mc,
         cabin_pitch_inertia_kg_m2: 1.6e6,
-        primary_stiffness_n_per_m: share * wp * wp,
-        primary_damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        levitation: Levitation::Passive(Passive {
+            stiffness_n_per_m: share * wp * wp,
+            damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        }),
         secondary_stiffness_n_per_m: mc / 4.0 * ws * ws,
         secondary_damping_ns_per_m: 2.0 * 0.3 * mc / 4.0 * ws,
     };

@@ -9,6 +9,7 @@
 
 use maglev_design::kmh_to_m_s;
 use maglev_design::physics::tr06::*;
+use maglev_design::physics::vehicle::{Levitation, Passive};
 use maglev_design::*;
 fn main() {
     let mut cases = vec![];
@@ -29,8 +30,10 @@ fn main() {
             if let Vehicle::TwoStage(t) = &mut sys.vehicle {
                 let m = t.total_mass_kg();
                 let w = 2.0 * std::f64::consts::PI * fp;
-                t.primary_stiffness_n_per_m = m * w * w;
-                t.primary_damping_ns_per_m = 2.0 * zp * m * w;
+                t.primary = Levitation::Passive(Passive {
+                    stiffness_n_per_m: m * w * w,
+                    damping_ns_per_m: 2.0 * zp * m * w,
+                });
             }
             for kmh in [150.0, 400.0] {
                 cases.push((

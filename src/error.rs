@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything the library can refuse or fail at.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Error {
     /// A physical or numerical parameter is outside its allowed range.
     #[error("parameter `{name}` = {value} is not allowed: {allowed}")]

@@ -38,7 +38,9 @@ pub use physics::regime::{
     Analysis, FromRest, SteadyState, from_rest, march_to_steady, steady_state, time_steps,
 };
 pub use physics::response::{History, Peaks};
-pub use physics::vehicle::{Dimensionless, MovingForce, SprungMass, TwoStage, Vehicle};
+pub use physics::vehicle::{
+    Dimensionless, Levitation, MaglevTrain, MovingForce, Passive, SprungMass, TwoStage, Vehicle,
+};
 pub use units::{G_M_S2, kmh_to_m_s, m_s_to_kmh};
 
 /// Changes whenever the computed numbers change (integrator, step rule, peak extraction), so

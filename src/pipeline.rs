@@ -15,11 +15,12 @@ use crate::io::problem::{ProblemError, ProblemFile};
 use crate::io::replay::{evaluations_jsonl, fingerprint, read_evaluations};
 use crate::report::Report;
 use crate::report::analysis::analysis_report;
-use crate::report::design::{DesignReportInput, design_report};
+use crate::report::design::{CaseInTime, DesignReportInput, design_report, in_time_cases};
 use crate::study::{CaseResult, Study};
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RunError {
     /// The problem file was refused.
     #[error(transparent)]
@@ -118,6 +119,28 @@ pub struct Run {
     pub report: Report,
 }
 
+/// The load cases the design report shows in time (`in_time_cases`), baseline and optimum,
+/// on the baseline study's grid and contact velocity.
+fn cases_in_time(
+    spec: &DesignSpec,
+    outcome: &crate::design::runner::DesignOutcome,
+    study: &Study,
+) -> crate::Result<Vec<CaseInTime>> {
+    let e = &spec.problem.evaluator;
+    let grid = (study.contact_velocity, study.resolution);
+    in_time_cases(spec)
+        .into_iter()
+        .map(|(case, v)| {
+            Ok(CaseInTime {
+                case,
+                speed_m_s: v,
+                baseline: e.case_in_time(&spec.problem.statement.baseline(), case, v, grid)?,
+                optimum: e.case_in_time(&outcome.optimum_values, case, v, grid)?,
+            })
+        })
+        .collect()
+}
+
 fn numerical(file: String) -> impl Fn(String) -> RunError {
     move |message| RunError::Numerical {
         file: file.clone(),
@@ -127,6 +150,56 @@ fn numerical(file: String) -> impl Fn(String) -> RunError {
 
 /// Runs a problem file. A design study replays the evaluations recorded in `replay_dir` by an
 /// earlier run of the same problem with the same numerics.
+///
+/// ```
+/// use maglev_design::io::problem::ProblemFile;
+/// use maglev_design::pipeline::{Hooks, run};
+///
+/// // A design study: TR06's cabin suspension on a rigid guideway, for the least ISO 2631
+/// // comfort value a_w over German low-level roughness at 400 km/h.
+/// let text = r#"
+/// [guideway]
+/// layout = "rigid"
+/// span_m = 24.768
+/// [vehicle]
+/// model = "two-stage"
+/// primary_mass_kg = 32000.0
+/// secondary_mass_kg = 29200.0
+/// primary_frequency_hz = 7.0
+/// primary_damping_ratio = 0.4
+/// secondary_frequency_hz = 0.8
+/// secondary_damping_ratio = 0.3
+/// [irregularity]
+/// kind = "psd"
+/// spectrum = "german-low"
+/// wavelength_min_m = 1.0
+/// wavelength_max_m = 150.0
+/// [analysis]
+/// regime = "spectral"
+/// speeds_kmh = [400.0]
+/// [design]
+/// objective = { minimize = "comfort_wk_rms_m_s2" }
+/// speeds_kmh = [400.0]
+/// starts = 2
+/// variables = [
+///   { key = "vehicle.secondary_frequency_hz", min = 0.4, max = 1.5 },
+///   { key = "vehicle.secondary_damping_ratio", min = 0.1, max = 0.75 },
+/// ]
+/// constraints = [{ quantity = "secondary_stroke_rms_m", max = 0.01 }]
+/// "#;
+/// let problem = ProblemFile {
+///     file: "ride.toml".into(),
+///     stem: "ride".into(),
+///     text: text.into(),
+/// };
+/// let run = run(problem, None, &Hooks::default())?;
+/// let design = run.design.expect("a [design] table");
+/// // The optimum rides better than the baseline, and says why it stopped.
+/// let summary = run.summary.design.expect("the design's summary");
+/// assert!(summary.optimum.objective <= summary.baseline.objective);
+/// println!("{:?}: {:?}", design.outcome.status, design.outcome.optimum_values);
+/// # Ok::<(), maglev_design::pipeline::RunError>(())
+/// ```
 pub fn run(
     problem: ProblemFile,
     replay_dir: Option<&Path>,
@@ -192,6 +265,8 @@ pub fn run_parsed(
                 .map_err(|e| fail(e.to_string()))?;
             let optimum_cases = summary(&optimum_study, &optimum).cases;
             s.design = Some(DesignSummary::new(&spec.problem, &outcome, optimum_cases));
+            let in_time =
+                cases_in_time(&spec, &outcome, &study).map_err(|e| fail(e.to_string()))?;
             let d = DesignRun {
                 spec,
                 outcome,
@@ -208,6 +283,7 @@ pub fn run_parsed(
                 summary: &s,
                 outcome: &d.outcome,
                 spec: &d.spec,
+                in_time: &in_time,
             })
             .map_err(|e| fail(e.to_string()))?;
             (Some(d), report)

@@ -40,7 +40,7 @@ fn in_a_long_sag_the_strokes_settle_to_the_quasi_static_values() {
         let k = ((3200.0 / v) / r.dt_s) as usize - 1;
         let a = v * v / 20_600.0;
         let s_qs = t.secondary_mass_kg * a / t.secondary_stiffness_n_per_m;
-        let p_qs = t.total_mass_kg() * a / t.primary_stiffness_n_per_m;
+        let p_qs = t.total_mass_kg() * a / t.primary.passive().unwrap().stiffness_n_per_m;
         let sign = if kind == CurveKind::Sag { 1.0 } else { -1.0 };
         for (name, got, want) in [
             ("secondary stroke", r.secondary_stroke_m[k].abs(), s_qs),

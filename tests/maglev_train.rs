@@ -11,7 +11,7 @@ use maglev_design::physics::excitation::{
 };
 use maglev_design::physics::guideway::SpanChain;
 use maglev_design::physics::regime::{FLOQUET_PANELS, RIGID_PANELS, SpectralRoute, line, spectral};
-use maglev_design::physics::vehicle::MaglevTrain;
+use maglev_design::physics::vehicle::{Levitation, MaglevTrain, Passive};
 use maglev_design::{
     Analysis, Beam, Coupling, Guideway, Layout, Peaks, Resolution, Rigid, System, TwoStage,
     Vehicle, from_rest, kmh_to_m_s, steady_state,
@@ -49,8 +49,10 @@ fn tr06_train(cars: usize, fp_hz: f64) -> MaglevTrain {
         frame_mass_kg: mf,
         cabin_mass_kg: mc,
         cabin_pitch_inertia_kg_m2: 1.6e6,
-        primary_stiffness_n_per_m: share * wp * wp,
-        primary_damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        levitation: Levitation::Passive(Passive {
+            stiffness_n_per_m: share * wp * wp,
+            damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        }),
         secondary_stiffness_n_per_m: mc / frames as f64 * ws * ws,
         secondary_damping_ns_per_m: 2.0 * 0.3 * mc / frames as f64 * ws,
     }
@@ -91,8 +93,7 @@ fn central_point_frame(t: &TwoStage) -> MaglevTrain {
         frame_mass_kg: t.primary_mass_kg,
         cabin_mass_kg: t.secondary_mass_kg,
         cabin_pitch_inertia_kg_m2: 1.6e6,
-        primary_stiffness_n_per_m: t.primary_stiffness_n_per_m,
-        primary_damping_ns_per_m: t.primary_damping_ns_per_m,
+        levitation: t.primary.clone(),
         secondary_stiffness_n_per_m: t.secondary_stiffness_n_per_m,
         secondary_damping_ns_per_m: t.secondary_damping_ns_per_m,
     }
@@ -125,6 +126,11 @@ fn vehicle_pairs(a: &Peaks, b: &Peaks) -> [(&'static str, f64, f64); 6] {
             opt(b.primary_stroke_max_m),
         ),
     ]
+}
+
+/// The train's passive stage (every train here has one).
+fn passive(t: &MaglevTrain) -> &Passive {
+    t.levitation.passive().expect("a passive stage")
 }
 
 #[test]
@@ -349,7 +355,7 @@ fn the_shipped_train_reads_writes_and_reads_back_alike() {
     // Eq. 31 frame by frame: k_p = (m_f + m_c/F)(2π·7)², k_s = (m_c/F)(2π·0.8)².
     assert!(
         rel(
-            t.primary_stiffness_n_per_m,
+            t.levitation.passive().unwrap().stiffness_n_per_m,
             15300.0 * (2.0 * PI * 7.0).powi(2)
         ) < 1e-12
     );
@@ -850,7 +856,7 @@ fn a_short_magnet_meets_a_sines_step_as_the_two_stage_vehicles_impulse() {
     let tr = short(span / 1000.0);
     let weight = tr.weight_n();
     let spike = (p1000.contact_force_max_n - weight).max(weight - p1000.contact_force_min_n);
-    let ramp = tr.primary_damping_ns_per_m * 0.002 * v / tr.magnet_length_m;
+    let ramp = passive(&tr).damping_ns_per_m * 0.002 * v / tr.magnet_length_m;
     assert!(rel(spike, ramp) < 0.05, "spike {spike} N against {ramp} N");
     let point = with_sine(
         concrete(5, 0.02),
@@ -1040,7 +1046,10 @@ fn rigid_ground_mean_squares(
                 return Complex::new(0.0, 0.0);
             }
             let r = Complex::from_polar(sinc, -omega * (offsets[i] + 0.5 * a));
-            -Complex::new(t.primary_stiffness_n_per_m, w * t.primary_damping_ns_per_m) * r
+            -Complex::new(
+                passive(t).stiffness_n_per_m,
+                w * passive(t).damping_ns_per_m,
+            ) * r
                 / t.frame_mass_kg
         });
         let y = m.lu().solve(&rhs).unwrap();
@@ -1218,7 +1227,8 @@ fn in_a_long_sag_the_trains_strokes_settle_to_their_quasi_static_values() {
         rel(qs_stroke, by_hand) < 1e-3,
         "{qs_stroke} against {by_hand}"
     );
-    let load = (train.frame_mass_kg + share) * a / train.primary_stiffness_n_per_m;
+    let load =
+        (train.frame_mass_kg + share) * a / train.levitation.passive().unwrap().stiffness_n_per_m;
     assert!(rel(qs_gap, load) < 3e-2, "{qs_gap} against {load}");
     // Settled in the curve, every unit's passage is the one before's: the last unit too,
     // whose train runs on beyond the line over rigid ground carrying the curve on (on ground

@@ -26,7 +26,8 @@ fn tr06_on_rigid(pitch_m: f64) -> (System, TwoStage) {
 ///   m_s ÿ_s + c_s(ẏ_s − ẏ_p) + k_s(y_s − y_p) = 0.
 fn base_transmissibility(t: &TwoStage, omega: f64) -> (f64, f64) {
     let i = Complex::new(0.0, 1.0);
-    let (kp, cp) = (t.primary_stiffness_n_per_m, t.primary_damping_ns_per_m);
+    let p = t.primary.passive().expect("a passive primary");
+    let (kp, cp) = (p.stiffness_n_per_m, p.damping_ns_per_m);
     let (ks, cs) = (t.secondary_stiffness_n_per_m, t.secondary_damping_ns_per_m);
     let zp = Complex::from(kp) + i * omega * cp;
     let zs = Complex::from(ks) + i * omega * cs;

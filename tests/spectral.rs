@@ -4,6 +4,7 @@
 use maglev_design::physics::excitation::{GERMAN_HIGH_A, GERMAN_LOW_A, Roughness, Spectrum};
 use maglev_design::physics::regime::{SpectralRoute, line, spectral};
 use maglev_design::physics::tr06::{EmslandBeam, tr06_system};
+use maglev_design::physics::vehicle::{Levitation, Passive};
 use maglev_design::signal::series::rms;
 use maglev_design::*;
 
@@ -39,8 +40,10 @@ fn white_slope_roughness_on_a_rigid_guideway_meets_the_two_mass_closed_form() {
     let t = TwoStage {
         primary_mass_kg: m1,
         secondary_mass_kg: m2,
-        primary_stiffness_n_per_m: k1,
-        primary_damping_ns_per_m: 2.0 * 0.4 * (k1 * m1).sqrt(),
+        primary: Levitation::Passive(Passive {
+            stiffness_n_per_m: k1,
+            damping_ns_per_m: 2.0 * 0.4 * (k1 * m1).sqrt(),
+        }),
         secondary_stiffness_n_per_m: k2,
         secondary_damping_ns_per_m: 2.0 * 0.3 * (k2 * m2).sqrt(),
     };

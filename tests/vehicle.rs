@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use maglev_design::kmh_to_m_s;
 use maglev_design::physics::tr06::{EmslandBeam, tr06_system};
+use maglev_design::physics::vehicle::{Levitation, Passive};
 use maglev_design::*;
 
 fn reference_beam(layout: Layout) -> Beam {
@@ -461,22 +462,159 @@ fn contact_velocity_is_the_total_derivative_of_the_contact_deflection() {
 /// Steady harmonic response of the two-stage vehicle's secondary acceleration to a base
 /// displacement u = d sin(ω t), from the frequency response of Eqs. 18-19.
 fn secondary_acc_amplitude(v: &TwoStage, omega: f64, d: f64) -> f64 {
+    let p = v.primary.passive().expect("a passive primary");
+    let (kp, cp) = (p.stiffness_n_per_m, p.damping_ns_per_m);
+    secondary_acc_amplitude_on(v, nalgebra::Complex::new(kp, omega * cp), omega, d)
+}
+
+/// As `secondary_acc_amplitude`, the primary stage given by its complex stiffness K(iω) at ω
+/// (its force on m_p −K(iω)(y_p + u)).
+fn secondary_acc_amplitude_on(
+    v: &TwoStage,
+    k_primary: nalgebra::Complex<f64>,
+    omega: f64,
+    d: f64,
+) -> f64 {
     use nalgebra::{Complex, Matrix2, Vector2};
     let i = Complex::new(0.0, 1.0);
     let (mp, ms) = (v.primary_mass_kg, v.secondary_mass_kg);
-    let (kp, cp) = (v.primary_stiffness_n_per_m, v.primary_damping_ns_per_m);
     let (ks, cs) = (v.secondary_stiffness_n_per_m, v.secondary_damping_ns_per_m);
     let w = Complex::new(omega, 0.0);
     let m = Matrix2::new(
-        -w * w * mp + i * w * (cp + cs) + kp + ks,
+        -w * w * mp + i * w * cs + k_primary + ks,
         -(i * w * cs + ks),
         -(i * w * cs + ks),
         -w * w * ms + i * w * cs + ks,
     );
-    // Base input enters as −(k_p + iω c_p) u on the primary mass.
-    let rhs = Vector2::new(-(kp + i * w * cp) * d, Complex::new(0.0, 0.0));
+    // Base input enters as −K(iω) u on the primary mass.
+    let rhs = Vector2::new(-k_primary * d, Complex::new(0.0, 0.0));
     let y = m.lu().solve(&rhs).unwrap();
     (w * w * y[1]).norm()
+}
+
+/// The TR06 vehicle with its primary a spring k_∞ in parallel with a Maxwell arm (k_m in series
+/// with c_m) from a problem file, on a rigid guideway of Emsland's span over a sine of
+/// `length_ratio` half-waves a span.
+fn maxwell_two_stage(kinf: f64, km: f64, cm: f64, length_ratio: f64) -> System {
+    let text = format!(
+        r#"
+[guideway]
+layout = "rigid"
+span_m = 24.768
+[vehicle]
+model = "two-stage"
+primary_mass_kg = 32000.0
+secondary_mass_kg = 48000.0
+secondary_frequency_hz = 0.8
+secondary_damping_ratio = 0.3
+[vehicle.levitation]
+model = "maxwell"
+parallel_stiffness_N_per_m = {kinf:e}
+series_stiffness_N_per_m = {km:e}
+series_damping_Ns_per_m = {cm:e}
+[irregularity]
+kind = "sine"
+depth_m = 0.001
+length_ratio = {length_ratio}
+[analysis]
+regime = "steady"
+speeds_kmh = [300.0]
+"#
+    );
+    maglev_design::io::problem::parse(&text, "maxwell.toml", "maxwell")
+        .unwrap()
+        .system
+}
+
+#[test]
+fn a_maxwell_primary_rides_a_sine_as_its_closed_form_complex_stiffness_says() {
+    // The standard linear solid: F = −k_∞ x − k_m (x − z), c_m ż = k_m (x − z), so
+    // K(iω) = k_∞ + k_m c_m iω/(k_m + c_m iω), written here from the element itself, not from
+    // the stage's own `dynamic_stiffness`. Its one internal state z runs in the train's
+    // stepping (a two-stage vehicle on such a stage runs as one central frame); the steady
+    // ride over a sine of four half-waves a span (no step at the joints; at 300 km/h it meets
+    // the frame at 6.7 Hz, by its 7 Hz) on a rigid guideway is the harmonic response at
+    // ω = π r_l v/L. Its peak is read off the samples with their
+    // refinement: Lawson RK4's error at its default step and the peak's interpolation keep
+    // well inside 1e-4 for this smooth response (measured: below 1e-6).
+    let (m, wp) = (80_000.0, 2.0 * std::f64::consts::PI * 7.0);
+    let kp = m * wp * wp;
+    for (kinf, km, cm) in [
+        (0.6 * kp, 0.6 * kp, 0.6 * kp / wp),
+        (0.9 * kp, 0.3 * kp, 0.3 * kp / (3.0 * wp)),
+    ] {
+        let sys = maxwell_two_stage(kinf, km, cm, 4.0);
+        let Vehicle::TwoStage(t) = &sys.vehicle else {
+            panic!("a two-stage vehicle")
+        };
+        assert!(matches!(t.primary, Levitation::Maxwell(_)));
+        let v = kmh_to_m_s(300.0);
+        let omega = std::f64::consts::PI * 4.0 * v / 24.768;
+        let s = nalgebra::Complex::new(0.0, omega);
+        let k = kinf + km * cm * s / (km + cm * s);
+        let want = secondary_acc_amplitude_on(t, k, omega, 1e-3);
+        let got = steady_state(&sys, v, &Analysis::default())
+            .unwrap()
+            .peaks
+            .secondary_acc_max_m_s2
+            .unwrap();
+        assert!(rel(got, want) < 1e-4, "k_m {km:e}: {got} against {want}");
+        // And the element is not a spring: its loss moves the answer from k_∞'s and from
+        // k_∞ + k_m's by far more than the tolerance.
+        for k_spring in [kinf, kinf + km] {
+            let spring = secondary_acc_amplitude_on(t, k_spring.into(), omega, 1e-3);
+            assert!(rel(got, spring) > 1e-2, "{got} against a spring's {spring}");
+        }
+    }
+}
+
+#[test]
+fn a_maxwell_arm_that_cannot_move_is_a_spring_and_one_that_cannot_resist_is_none() {
+    // The limits of the arm: c_m → ∞ makes it a spring k_m in parallel with k_∞; for
+    // c_m ≪ k_m/ω the arm's spring hardly stretches and the arm is the damper c_m beside k_∞.
+    // The stage's train path against the point vehicle's crossing with that passive spring and
+    // damper, an independent integrator: the arm departs from its limit by c_m ω/k_m (1e-7)
+    // or k_m/(c_m ω) (1e-2 of the damper's own small effect), and the two integrators agree
+    // to 2e-4 at their default steps (the one-frame car against the two-stage vehicle,
+    // tests/maglev_train.rs), so 1e-3.
+    let (m, wp) = (80_000.0, 2.0 * std::f64::consts::PI * 7.0);
+    let kp = m * wp * wp;
+    let v = kmh_to_m_s(300.0);
+    for (cm, [spring, damper]) in [
+        (kp / wp * 1e7, [1.2 * kp, 0.0]),
+        (kp / wp * 1e-2, [0.6 * kp, kp / wp * 1e-2]),
+    ] {
+        // The file's range keeps c_m real; the limits are set on the stage itself.
+        let mut sys = maxwell_two_stage(0.6 * kp, 0.6 * kp, 0.6 * kp / wp, 2.0);
+        if let Vehicle::TwoStage(t) = &mut sys.vehicle
+            && let Levitation::Maxwell(m) = &mut t.primary
+        {
+            m.series_damping_ns_per_m = cm;
+        }
+        let mut passive = sys.clone();
+        let Vehicle::TwoStage(t) = &mut passive.vehicle else {
+            panic!("a two-stage vehicle")
+        };
+        t.primary = Levitation::Passive(Passive {
+            stiffness_n_per_m: spring,
+            damping_ns_per_m: damper,
+        });
+        let a = Analysis::default();
+        let got = steady_state(&sys, v, &a).unwrap().peaks;
+        let want = steady_state(&passive, v, &a).unwrap().peaks;
+        for (name, g, w) in [
+            (
+                "cabin",
+                got.secondary_acc_max_m_s2,
+                want.secondary_acc_max_m_s2,
+            ),
+            ("frame", got.primary_acc_max_m_s2, want.primary_acc_max_m_s2),
+            ("gap", got.primary_stroke_max_m, want.primary_stroke_max_m),
+        ] {
+            let (g, w) = (g.unwrap(), w.unwrap());
+            assert!(rel(g, w) < 1e-3, "c_m {cm:e}, {name}: {g} against {w}");
+        }
+    }
 }
 
 #[test]
@@ -804,8 +942,10 @@ fn runge_kutta_error_at_the_stiff_damped_corner_is_fourth_order_truncation() {
         panic!("TR06 is a two-stage vehicle")
     };
     let (m, w) = (t.total_mass_kg(), 2.0 * std::f64::consts::PI * 12.0);
-    t.primary_stiffness_n_per_m = m * w * w;
-    t.primary_damping_ns_per_m = 2.0 * 0.8 * m * w;
+    t.primary = Levitation::Passive(Passive {
+        stiffness_n_per_m: m * w * w,
+        damping_ns_per_m: 2.0 * 0.8 * m * w,
+    });
     let v = kmh_to_m_s(400.0);
     let rk4 = Resolution::default().with_integrator(Integrator::RungeKutta4);
     let acc_p = |res: Resolution| {

@@ -39,7 +39,8 @@ pyo3::create_exception!(
 
 /// A `ProblemError` exception carrying the parts of the library's error.
 fn problem_error(py: Python<'_>, e: &InputError) -> PyErr {
-    let err = ProblemError::new_err(e.to_string());
+    let message = e.to_string();
+    let err = ProblemError::new_err(message.clone());
     let (kind, file, key, value, allowed): (&str, &str, Option<&str>, Option<&str>, Option<&str>) =
         match e {
             InputError::Read { file, message } => ("read", file, None, None, Some(message)),
@@ -59,6 +60,8 @@ fn problem_error(py: Python<'_>, e: &InputError) -> PyErr {
             InputError::Conflict { file, keys, why } => {
                 ("conflict", file, Some(keys), None, Some(why))
             }
+            // A kind of refusal this binding does not know yet: its message alone.
+            _ => ("other", "", None, None, Some(message.as_str())),
         };
     let v = err.value(py);
     for (name, x) in [
@@ -77,7 +80,7 @@ fn problem_error(py: Python<'_>, e: &InputError) -> PyErr {
 fn run_error(py: Python<'_>, e: &RunError) -> PyErr {
     match e {
         RunError::Input(p) => problem_error(py, p),
-        RunError::Numerical { .. } => NumericalError::new_err(e.to_string()),
+        _ => NumericalError::new_err(e.to_string()),
     }
 }
 

@@ -2,6 +2,7 @@
 
 /// A design run's failure.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DesignError {
     /// A design could not be evaluated (no steady state, an invalid system, ...).
     #[error(transparent)]

@@ -16,6 +16,7 @@ use super::nlp::{Linear, Linearisation};
 
 /// Why the QP gave no step.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum QpError {
     /// Infeasible even in elastic mode: the bounds, the trust region and the exact linear rows
     /// admit no step.

@@ -44,6 +44,7 @@ impl LimitVerdict {
 
 /// How an optimisation run ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Status {
     /// The KKT conditions hold at a feasible point, to the solver's tolerances.
     Converged,

@@ -70,15 +70,20 @@ fn variable_keys() -> Vec<String> {
     v.extend(
         schema("vehicle")
             .iter()
-            .filter(|k| **k != "model")
+            .filter(|k| !matches!(**k, "model" | "levitation"))
             .map(|k| format!("vehicle.{k}")),
+    );
+    v.extend(
+        schema("vehicle.levitation")
+            .iter()
+            .filter(|k| **k != "model")
+            .map(|k| format!("vehicle.levitation.{k}")),
     );
     v
 }
 
 /// The value of a physical key for a system, in that key's units.
 fn physical_value(system: &System, key: &str) -> Option<f64> {
-    let two_pi = 2.0 * std::f64::consts::PI;
     if key.starts_with("guideway.") {
         // Only a beam has girder keys.
         let g = system.guideway.beam()?;
@@ -92,56 +97,48 @@ fn physical_value(system: &System, key: &str) -> Option<f64> {
             _ => return None,
         });
     }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    // A stage's own keys and its f/ζ forms against the mass it carries come from the stage
+    // (`Levitation::value_of`); the secondary's from Eq. 31's `spring_ratios`, as the reader
+    // defines them (a train's per frame against its share of the car, per support against the
+    // cabin's share). The counts and the position lists are not continuous variables.
+    let stage_key = key.strip_prefix("vehicle.")?;
     Some(match &system.vehicle {
         Vehicle::TwoStage(t) => {
             let r = t.ratios();
             match key {
                 "vehicle.primary_mass_kg" => t.primary_mass_kg,
                 "vehicle.secondary_mass_kg" => t.secondary_mass_kg,
-                "vehicle.primary_frequency_hz" => r.primary_omega_rad_s / two_pi,
-                "vehicle.primary_stiffness_N_per_m" => t.primary_stiffness_n_per_m,
-                "vehicle.primary_damping_ratio" => r.primary_damping_ratio,
-                "vehicle.primary_damping_Ns_per_m" => t.primary_damping_ns_per_m,
                 "vehicle.secondary_frequency_hz" => r.secondary_omega_rad_s / two_pi,
                 "vehicle.secondary_stiffness_N_per_m" => t.secondary_stiffness_n_per_m,
                 "vehicle.secondary_damping_ratio" => r.secondary_damping_ratio,
                 "vehicle.secondary_damping_Ns_per_m" => t.secondary_damping_ns_per_m,
+                _ => t.primary.value_of(stage_key, t.total_mass_kg())?,
+            }
+        }
+        Vehicle::SprungMass(s) => {
+            let r = s.ratios();
+            match key {
+                "vehicle.mass_kg" => s.mass_kg,
+                "vehicle.stiffness_N_per_m" => s.stiffness_n_per_m,
+                "vehicle.frequency_hz" => r.omega_rad_s / two_pi,
+                "vehicle.damping_Ns_per_m" => s.damping_ns_per_m,
+                "vehicle.damping_ratio" => r.damping_ratio,
                 _ => return None,
             }
         }
-        Vehicle::SprungMass(s) => match key {
-            "vehicle.mass_kg" => s.mass_kg,
-            "vehicle.stiffness_N_per_m" => s.stiffness_n_per_m,
-            "vehicle.frequency_hz" => (s.stiffness_n_per_m / s.mass_kg).sqrt() / two_pi,
-            "vehicle.damping_Ns_per_m" => s.damping_ns_per_m,
-            "vehicle.damping_ratio" => {
-                s.damping_ns_per_m / (2.0 * (s.stiffness_n_per_m * s.mass_kg).sqrt())
-            }
-            _ => return None,
-        },
-        // Eq. 31 frame by frame, as the reader defines the train's suspension: the primary
-        // against a frame's share of the car, the secondary against the cabin's share of one
-        // support. The counts and the position lists are not continuous variables.
         Vehicle::MaglevTrain(t) => {
-            let frames = t.frames_per_car() as f64;
-            let share = t.frame_mass_kg + t.cabin_mass_kg / frames;
-            let cabin_share = t.cabin_mass_kg / frames;
-            let (kp, cp) = (t.primary_stiffness_n_per_m, t.primary_damping_ns_per_m);
-            let (ks, cs) = (t.secondary_stiffness_n_per_m, t.secondary_damping_ns_per_m);
+            let r = t.ratios();
             match key {
                 "vehicle.magnet_length_m" => t.magnet_length_m,
                 "vehicle.frame_mass_kg" => t.frame_mass_kg,
                 "vehicle.cabin_mass_kg" => t.cabin_mass_kg,
                 "vehicle.cabin_pitch_inertia_kg_m2" => t.cabin_pitch_inertia_kg_m2,
-                "vehicle.primary_frequency_hz" => (kp / share).sqrt() / two_pi,
-                "vehicle.primary_stiffness_N_per_m" => kp,
-                "vehicle.primary_damping_ratio" => cp / (2.0 * (kp * share).sqrt()),
-                "vehicle.primary_damping_Ns_per_m" => cp,
-                "vehicle.secondary_frequency_hz" => (ks / cabin_share).sqrt() / two_pi,
-                "vehicle.secondary_stiffness_N_per_m" => ks,
-                "vehicle.secondary_damping_ratio" => cs / (2.0 * (ks * cabin_share).sqrt()),
-                "vehicle.secondary_damping_Ns_per_m" => cs,
-                _ => return None,
+                "vehicle.secondary_frequency_hz" => r.secondary_omega_rad_s / two_pi,
+                "vehicle.secondary_stiffness_N_per_m" => t.secondary_stiffness_n_per_m,
+                "vehicle.secondary_damping_ratio" => r.secondary_damping_ratio,
+                "vehicle.secondary_damping_Ns_per_m" => t.secondary_damping_ns_per_m,
+                _ => t.levitation.value_of(stage_key, t.frame_share_kg())?,
             }
         }
         Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => return None,
@@ -149,26 +146,43 @@ fn physical_value(system: &System, key: &str) -> Option<f64> {
 }
 
 fn split(key: &str) -> (&str, &str) {
-    key.split_once('.').unwrap_or(("", key))
+    key.rsplit_once('.').unwrap_or(("", key))
+}
+
+/// The table a dotted key's last part sits in (`vehicle.levitation.gap_gain_A_per_m`: the
+/// `[vehicle.levitation]` table), if the file has it.
+fn table_of<'t>(table: &'t mut Table, key: &str) -> Option<&'t mut Table> {
+    let (path, _) = split(key);
+    path.split('.')
+        .try_fold(table, |t, part| match t.get_mut(part) {
+            Some(Value::Table(sub)) => Some(sub),
+            _ => None,
+        })
 }
 
 fn set(table: &mut Table, key: &str, value: f64) {
-    let (t, k) = split(key);
-    if let Some(Value::Table(sub)) = table.get_mut(t) {
-        sub.insert(k.to_string(), Value::Float(value));
+    let k = split(key).1.to_string();
+    if let Some(sub) = table_of(table, key) {
+        sub.insert(k, Value::Float(value));
     }
 }
 
 fn remove(table: &mut Table, key: &str) {
-    let (t, k) = split(key);
-    if let Some(Value::Table(sub)) = table.get_mut(t) {
-        sub.remove(k);
+    let k = split(key).1.to_string();
+    if let Some(sub) = table_of(table, key) {
+        sub.remove(&k);
     }
 }
 
 fn has(table: &Table, key: &str) -> bool {
-    let (t, k) = split(key);
-    matches!(table.get(t), Some(Value::Table(sub)) if sub.contains_key(k))
+    let (path, k) = split(key);
+    let sub = path
+        .split('.')
+        .try_fold(table, |t, part| match t.get(part) {
+            Some(Value::Table(sub)) => Some(sub),
+            _ => None,
+        });
+    sub.is_some_and(|t| t.contains_key(k))
 }
 
 /// Parses the `[design]` table of a problem file, if it has one.

@@ -298,18 +298,14 @@ fn read_sine(r: &Reader<'_>, system: System) -> Result<System, ProblemError> {
         _ => {
             let k = r.positive("wavenumber_k")?.unwrap_or(0.0);
             // Ω = ω_1/ω_p, the vehicle's frequency ratio (for the sprung mass, ω = √(k/m)).
-            let omega_v = match &system.vehicle {
-                Vehicle::TwoStage(t) => t.ratios().primary_omega_rad_s,
-                Vehicle::SprungMass(s) => (s.stiffness_n_per_m / s.mass_kg).sqrt(),
-                // Per frame against its share of the car, as the train's primary is defined.
-                Vehicle::MaglevTrain(t) => {
-                    let share = t.frame_mass_kg + t.cabin_mass_kg / t.frames_per_car() as f64;
-                    (t.primary_stiffness_n_per_m / share).sqrt()
-                }
-                Vehicle::MovingForce(_) | Vehicle::ForceTrain(_) => {
-                    unreachable!()
-                }
-            };
+            // (a train's per frame against its share of the car, as its primary is defined).
+            let omega_v = system.vehicle.primary_omega_rad_s().ok_or_else(|| {
+                r.invalid(
+                    "wavenumber_k",
+                    k,
+                    "a vehicle with a suspension (k is against its frequency): give length_ratio",
+                )
+            })?;
             let w1 = system
                 .guideway
                 .first_omega_rad_s()

@@ -7,8 +7,10 @@
 //!   `DesignProblem`;
 //! - `output`: `summary.json`, CSV histories; `output_dir`: a folder that appears whole;
 //! - `replay`: `evaluations.jsonl`, the record a design study replays on its next run;
-//! - `writer`: a study back to a problem file.
+//! - `writer`: a study back to a problem file; `check`: what the tool understood of one, in
+//!   words.
 
+pub mod check;
 pub mod design;
 pub mod excitation;
 mod load_case;

@@ -8,6 +8,7 @@ use super::schema::{MAX_SPEEDS, range, schema};
 
 /// Why a problem file was refused.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ProblemError {
     /// The file could not be read.
     #[error("{file}: cannot read: {message}")]

@@ -83,7 +83,7 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
         // The union of the three models' keys (each model refuses the others').
         "vehicle" => {
             return [
-                &["model"][..],
+                &["model", "levitation"][..],
                 TWO_STAGE_KEYS,
                 SPRUNG_KEYS,
                 FORCE_KEYS,
@@ -91,6 +91,7 @@ pub(crate) fn schema(table: &str) -> Vec<&'static str> {
             ]
             .concat();
         }
+        "vehicle.levitation" => return [&["model"][..], MAXWELL_KEYS].concat(),
         "irregularity" => return [&["kind"][..], SINE_KEYS, PSD_KEYS, &["file"]].concat(),
         "alignment" => &["curve"],
         "alignment.curve" => &["start_m", "length_m", "radius_m", "kind"],
@@ -150,6 +151,21 @@ pub(crate) const MAGLEV_ONLY_KEYS: &[&str] = &[
     "cabin_mass_kg",
     "cabin_pitch_inertia_kg_m2",
 ];
+/// The passive primary stage's keys, which another levitation model does not take.
+pub(crate) const PRIMARY_STAGE_KEYS: &[&str] = &[
+    "primary_frequency_hz",
+    "primary_stiffness_N_per_m",
+    "primary_damping_ratio",
+    "primary_damping_Ns_per_m",
+];
+/// The levitation models of `[vehicle.levitation]`.
+pub(crate) const LEVITATION_MODELS: &[&str] = &["passive", "maxwell"];
+/// The keys of `[vehicle.levitation] model = "maxwell"`.
+pub(crate) const MAXWELL_KEYS: &[&str] = &[
+    "parallel_stiffness_N_per_m",
+    "series_stiffness_N_per_m",
+    "series_damping_Ns_per_m",
+];
 /// The two-stage vehicle's masses, which the maglev train states per frame and cabin instead.
 pub(crate) const TWO_STAGE_MASS_KEYS: &[&str] = TWO_STAGE_KEYS.split_at(2).0;
 pub(crate) const SPRUNG_KEYS: &[&str] = &[
@@ -197,6 +213,9 @@ pub(crate) fn range(key: &str) -> Option<(f64, f64, &'static str)> {
         "vehicle.primary_damping_Ns_per_m"
         | "vehicle.secondary_damping_Ns_per_m"
         | "vehicle.damping_Ns_per_m" => (0.0, 1.0e10, "N·s/m"),
+        "vehicle.levitation.parallel_stiffness_N_per_m"
+        | "vehicle.levitation.series_stiffness_N_per_m" => (1.0, 1.0e12, "N/m"),
+        "vehicle.levitation.series_damping_Ns_per_m" => (1.0e-3, 1.0e10, "N·s/m"),
         "vehicle.force_N" | "vehicle.forces_N" => (1.0, 1.0e9, "N"),
         "vehicle.frame_mass_kg" | "vehicle.cabin_mass_kg" => (1.0, 1.0e6, "kg"),
         "vehicle.cabin_pitch_inertia_kg_m2" => (1.0, 1.0e9, "kg·m²"),

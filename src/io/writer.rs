@@ -9,6 +9,7 @@ use crate::physics::excitation::{
     Alignment, CurveKind, GERMAN_HIGH_A, GERMAN_LOW_A, Roughness, Spectrum,
 };
 use crate::physics::guideway::{Guideway, Layout, SpanChain};
+use crate::physics::vehicle::Levitation;
 use crate::physics::vehicle::Vehicle;
 use crate::study::{Regime, Study};
 use crate::units::m_s_to_kmh;
@@ -211,14 +212,7 @@ fn vehicle(v: &Vehicle) -> Table {
             t.insert("model".into(), text("two-stage"));
             t.insert("primary_mass_kg".into(), float(v.primary_mass_kg));
             t.insert("secondary_mass_kg".into(), float(v.secondary_mass_kg));
-            t.insert(
-                "primary_stiffness_N_per_m".into(),
-                float(v.primary_stiffness_n_per_m),
-            );
-            t.insert(
-                "primary_damping_Ns_per_m".into(),
-                float(v.primary_damping_ns_per_m),
-            );
+            stage(&mut t, &v.primary);
             t.insert(
                 "secondary_stiffness_N_per_m".into(),
                 float(v.secondary_stiffness_n_per_m),
@@ -255,13 +249,33 @@ fn maglev_train(t: &mut Table, m: &crate::physics::vehicle::MaglevTrain) {
         "cabin_pitch_inertia_kg_m2".into(),
         float(m.cabin_pitch_inertia_kg_m2),
     );
+    stage(t, &m.levitation);
     for (k, v) in [
-        ("primary_stiffness_N_per_m", m.primary_stiffness_n_per_m),
-        ("primary_damping_Ns_per_m", m.primary_damping_ns_per_m),
         ("secondary_stiffness_N_per_m", m.secondary_stiffness_n_per_m),
         ("secondary_damping_Ns_per_m", m.secondary_damping_ns_per_m),
     ] {
         t.insert(k.into(), float(v));
+    }
+}
+
+/// A levitation stage's keys (`Levitation::keys`): a passive one's in `[vehicle]`, any other's
+/// in `[vehicle.levitation]` with its model.
+fn stage(t: &mut Table, l: &Levitation) {
+    for (k, v) in l.keys() {
+        match k.split_once('.') {
+            Some((sub, key)) => {
+                let entry = t
+                    .entry(sub.to_string())
+                    .or_insert_with(|| Value::Table(Table::new()));
+                if let Value::Table(sub) = entry {
+                    sub.insert("model".into(), text(l.model_name()));
+                    sub.insert(key.into(), float(v));
+                }
+            }
+            None => {
+                t.insert(k.into(), float(v));
+            }
+        }
     }
 }
 

@@ -7,7 +7,8 @@
 //! - `crossing`: one unit crossed, by an exponential Runge-Kutta scheme or RK4;
 //! - `regime`: the periodic steady state and the march from rest;
 //! - `moving_force`: the closed-form (Duhamel) solution, the reference for the crossing;
-//! - `response`: peaks and histories; `tr06`: the report's vehicle and guideways.
+//! - `response`: peaks and histories; `tr06`: the report's vehicle and guideways;
+//! - `step_rule`: the one rule that turns a model's rates into a unit's time steps.
 
 pub mod crossing;
 pub mod excitation;
@@ -16,6 +17,7 @@ pub mod guideway;
 pub mod moving_force;
 pub mod regime;
 pub mod response;
+pub mod step_rule;
 pub mod tr06;
 pub mod vehicle;
 

@@ -41,6 +41,8 @@ pub struct DesignReportInput<'a> {
     pub outcome: &'a DesignOutcome,
     /// The parsed study.
     pub spec: &'a DesignSpec,
+    /// The load cases it shows in time (`in_time_cases`), run by the pipeline.
+    pub in_time: &'a [CaseInTime],
 }
 
 impl DesignReportInput<'_> {
@@ -376,33 +378,61 @@ fn comfort_overlays(
     )
 }
 
-/// Load case `c` of design `x` at speed `v`, with histories and records (for reports).
-fn run_case_at(
-    i: &DesignReportInput<'_>,
+/// Load case `c` of the baseline (`optimum` false) or the optimum at `v`, as the pipeline ran
+/// it for this report (`CaseInTime`).
+fn run_case_at<'a>(
+    i: &DesignReportInput<'a>,
     c: usize,
-    x: &[f64],
+    optimum: bool,
     v: f64,
-) -> Result<(crate::physics::System, CaseResult), ReportError> {
-    let p = &i.spec.problem;
-    let system = p.evaluator.case_system(x, c)?;
-    let study = Study {
-        name: String::new(),
-        system: system.clone(),
-        couplings: vec![p.evaluator.coupling()],
-        regime: p.evaluator.cases()[c].regime,
-        contact_velocity: i.study.contact_velocity,
-        resolution: i.study.resolution,
-        speeds_m_s: vec![v],
-        time_histories: true,
-        report_speed_m_s: v,
-        speed_ratio_axis: false,
-    };
-    let coupling = system
-        .guideway
-        .is_flexible()
-        .then_some(p.evaluator.coupling());
-    let r = study.run_case(coupling, v)?;
-    Ok((system, r))
+) -> Result<&'a (crate::physics::System, CaseResult), ReportError> {
+    i.in_time
+        .iter()
+        .find(|r| r.case == c && r.speed_m_s == v)
+        .map(|r| if optimum { &r.optimum } else { &r.baseline })
+        .ok_or_else(|| {
+            ReportError::Plot(format!(
+                "load case {c} at {v} m/s was not run for the report (`in_time_cases`)"
+            ))
+        })
+}
+
+/// The load cases a design report shows in time, each at its top speed: every case with
+/// vertical curves (its strokes along the line) and the objective's (its motion-sickness
+/// text). The pipeline runs them (`CaseInTime`); the report draws them.
+pub fn in_time_cases(spec: &DesignSpec) -> Vec<(usize, f64)> {
+    let p = &spec.problem;
+    let top = |c: usize| p.statement.speeds(c).iter().copied().fold(0.0, f64::max);
+    let mut out: Vec<(usize, f64)> = p
+        .evaluator
+        .cases()
+        .iter()
+        .enumerate()
+        .filter(|(_, case)| {
+            case.excitation
+                .as_ref()
+                .is_some_and(|e| e.alignment.is_some())
+        })
+        .map(|(c, _)| (c, top(c)))
+        .collect();
+    let objective = p.statement.objective_case;
+    if !out.iter().any(|&(c, _)| c == objective) {
+        out.push((objective, top(objective)));
+    }
+    out
+}
+
+/// A load case of the baseline and of the optimum at one speed, with its records, as a design
+/// report shows it in time.
+pub struct CaseInTime {
+    /// The load case.
+    pub case: usize,
+    /// The speed, m/s.
+    pub speed_m_s: f64,
+    /// The baseline's system and case.
+    pub baseline: (crate::physics::System, CaseResult),
+    /// The optimum's.
+    pub optimum: (crate::physics::System, CaseResult),
 }
 
 /// For each load case with vertical curves: the strokes along the line at its top speed, the
@@ -441,15 +471,11 @@ fn curve_cases(i: &DesignReportInput<'_>) -> Result<Report, ReportError> {
             "y_s − y_p (mm)",
         )
         .signed();
-        for (name, x, color) in [
-            ("baseline", p.statement.baseline(), palette::BASELINE),
-            (
-                "optimum",
-                i.outcome.optimum_values.clone(),
-                palette::OPTIMUM,
-            ),
+        for (name, optimum, color) in [
+            ("baseline", false, palette::BASELINE),
+            ("optimum", true, palette::OPTIMUM),
         ] {
-            let (_, r) = run_case_at(i, c, &x, v)?;
+            let (_, r) = run_case_at(i, c, optimum, v)?;
             if let Some(rec) = &r.record {
                 let pts: Vec<(f64, f64)> = rec
                     .secondary_stroke_m
@@ -881,15 +907,13 @@ fn sickness_text(i: &DesignReportInput<'_>) -> Result<String, ReportError> {
     let s = &i.spec.problem.statement;
     let c = s.objective_case;
     let v = s.speeds(c).iter().copied().fold(0.0, f64::max);
-    let at = |x: &[f64]| -> Result<Option<(f64, f64)>, ReportError> {
-        let (system, r) = run_case_at(i, c, x, v)?;
-        let wf = Quantity::MotionSicknessWfRms.value(&r.view(&system));
+    let at = |optimum: bool| -> Result<Option<(f64, f64)>, ReportError> {
+        let (system, r) = run_case_at(i, c, optimum, v)?;
+        let wf = Quantity::MotionSicknessWfRms.value(&r.view(system));
         let share = r.ride.as_ref().map(|r| r.sickness_band_fraction);
         Ok(wf.zip(share))
     };
-    let (Some((wf_b, share_b)), Some((wf_o, share_o))) =
-        (at(&s.baseline())?, at(&i.outcome.optimum_values)?)
-    else {
+    let (Some((wf_b, share_b)), Some((wf_o, share_o))) = (at(false)?, at(true)?) else {
         return Ok(String::new());
     };
     let case = esc(&s.cases[c].name);

@@ -15,6 +15,7 @@ use thiserror::Error;
 
 /// Why a report could not be drawn.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ReportError {
     /// plotters failed.
     #[error("plotting failed: {0}")]

@@ -22,6 +22,7 @@ use crate::signal::LineSpectrum;
 /// How a case is analysed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Regime {
     /// The periodic steady state over identical units.
     Steady,

@@ -181,7 +181,7 @@ quantities! {
     /// once settled (the tightest curve of the line).
     SecondaryStrokeQuasiStatic = "secondary_stroke_quasi_static_m", "m", TwoStage, Curve, Plain, true;
     /// (m_p + m_s) v²/(R k_p): the gap change the tightest curve imposes once settled (m v²/(R k)
-    /// for the sprung mass).
+    /// for the sprung mass; k_p the stage's static stiffness).
     PrimaryStrokeQuasiStatic = "primary_stroke_quasi_static_m", "m", Suspension, Curve, Plain, true;
     /// 95th percentile over realisations: largest deflection.
     DeflectionMaxP95 = "deflection_max_m_p95", "m", Nothing, Peaks, P95(Quantity::DeflectionMax), true;
@@ -298,7 +298,7 @@ impl Quantity {
                 Some(t.secondary_mass_kg * a / t.secondary_stiffness_n_per_m)
             }
             (Quantity::PrimaryStrokeQuasiStatic, Vehicle::TwoStage(t)) => {
-                Some(t.total_mass_kg() * a / t.primary_stiffness_n_per_m)
+                Some(t.total_mass_kg() * a / t.primary.static_stiffness())
             }
             (Quantity::PrimaryStrokeQuasiStatic, Vehicle::SprungMass(m)) => {
                 Some(m.mass_kg * a / m.stiffness_n_per_m)

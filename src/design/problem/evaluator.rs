@@ -176,6 +176,34 @@ impl Evaluator {
         self.coupling
     }
 
+    /// Load case `case` of design `x` at `speed_m_s` with its histories and records, on the
+    /// adaptive grid of `resolution` with the contact velocity `cv`: what a report shows of
+    /// it in time (its system too).
+    pub fn case_in_time(
+        &self,
+        x: &[f64],
+        case: usize,
+        speed_m_s: f64,
+        (cv, resolution): (ContactVelocity, Resolution),
+    ) -> crate::Result<(System, CaseResult)> {
+        let system = self.case_system(x, case)?;
+        let study = Study {
+            name: String::new(),
+            system: system.clone(),
+            couplings: vec![self.coupling],
+            regime: self.cases[case].regime,
+            contact_velocity: cv,
+            resolution,
+            speeds_m_s: vec![speed_m_s],
+            time_histories: true,
+            report_speed_m_s: speed_m_s,
+            speed_ratio_axis: false,
+        };
+        let coupling = system.guideway.is_flexible().then_some(self.coupling);
+        let r = study.run_case(coupling, speed_m_s)?;
+        Ok((system, r))
+    }
+
     /// One case of a design at one speed: a study of that speed alone, on a fixed grid
     /// (`steps`) or the adaptive one.
     fn run(

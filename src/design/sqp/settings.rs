@@ -16,8 +16,10 @@ pub struct SettingsError {
 }
 
 /// Settings of the SQP. Built from `default()` and the `with_*` setters, which refuse values
-/// outside their ranges.
+/// outside their ranges; deserialized settings go through the same setters
+/// (`TryFrom<RawSettings>`), so no route builds settings the setters would refuse.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawSettings")]
 pub struct SqpSettings {
     fd_step: f64,
     kkt_tolerance: f64,
@@ -54,6 +56,29 @@ fn check(
             value,
             allowed,
         })
+    }
+}
+
+/// `SqpSettings` as they are written, before the setters' checks.
+#[derive(Deserialize)]
+struct RawSettings {
+    fd_step: f64,
+    kkt_tolerance: f64,
+    feasibility_tolerance: f64,
+    initial_radius: f64,
+    max_radius: f64,
+    elastic_weight: f64,
+}
+
+impl TryFrom<RawSettings> for SqpSettings {
+    type Error = SettingsError;
+    fn try_from(r: RawSettings) -> Result<Self, SettingsError> {
+        SqpSettings::default()
+            .with_fd_step(r.fd_step)?
+            .with_kkt_tolerance(r.kkt_tolerance)?
+            .with_feasibility_tolerance(r.feasibility_tolerance)?
+            .with_radii(r.initial_radius, r.max_radius)?
+            .with_elastic_weight(r.elastic_weight)
     }
 }
 
@@ -159,5 +184,21 @@ mod tests {
             (ok.fd_step(), ok.initial_radius(), ok.max_radius()),
             (1e-5, 0.2, 1.0)
         );
+    }
+
+    #[test]
+    fn deserialized_settings_pass_the_setters_checks() {
+        // Written and read back: the same settings.
+        let s = SqpSettings::default().with_radii(0.2, 1.0).unwrap();
+        let text = serde_json::to_string(&s).unwrap();
+        assert_eq!(serde_json::from_str::<SqpSettings>(&text).unwrap(), s);
+        // A value the setter refuses is refused on the way in, naming the setting.
+        let bad = text.replace("\"initial_radius\":0.2", "\"initial_radius\":2.0");
+        assert_ne!(bad, text, "the written form holds the radius");
+        let e = serde_json::from_str::<SqpSettings>(&bad).unwrap_err();
+        assert!(e.to_string().contains("initial_radius"), "{e}");
+        let nan = text.replace("\"fd_step\":1e-6", "\"fd_step\":-1.0");
+        assert_ne!(nan, text);
+        assert!(serde_json::from_str::<SqpSettings>(&nan).is_err());
     }
 }

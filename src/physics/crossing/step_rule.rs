@@ -1,10 +1,11 @@
-//! The step rule: how many time steps a unit crossing takes, from the fastest rate the
-//! integrator must resolve and the crossing time.
+//! A point vehicle's step rule: the fastest rate its crossing's integrator must resolve, turned
+//! into a unit's steps by the one rule (`physics::step_rule`).
 
 use super::{Coupling, Integrator, Resolution};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::physics::excitation::Irregularity;
 use crate::physics::guideway::ModalBasis;
+use crate::physics::step_rule::{StepRule, within_limit};
 use crate::physics::vehicle::{VehicleKind, VehicleStateSpace};
 
 /// The number of steps per unit crossing: from the fastest rate the integrator must resolve
@@ -76,26 +77,14 @@ pub(crate) fn steps_per_unit(
             coupling_rate.max(forcing_rate).max(sampling)
         }
     };
-    let mut steps = match resolution.steps_per_unit {
-        Some(s) => s.max(1),
-        None => {
-            let by_rate = (rate * t_unit / resolution.max_omega_dt).ceil() as usize;
-            by_rate.max(resolution.min_steps_per_span * spans)
-        }
-    };
-    if steps % spans != 0 {
-        steps += spans - steps % spans; // every inner support of equal spans must be a node
+    // Every inner support of equal spans must be a node.
+    let steps = StepRule {
+        rates: &[(rate, resolution.max_omega_dt)],
+        floor: resolution.min_steps_per_span * spans,
+        multiple_of: spans,
     }
-    let limit = max_steps_per_unit(n);
-    if steps > limit {
-        return Err(Error::TooManySteps {
-            steps,
-            limit,
-            fastest_rate_rad_s: rate,
-            crossing_s: t_unit,
-        });
-    }
-    Ok(steps)
+    .steps(t_unit, resolution.steps_per_unit);
+    within_limit(steps, max_steps_per_unit(n), rate, t_unit)
 }
 
 /// The most samples a unit crossing may record, steps × (modes + output channels): 4 million,

@@ -221,6 +221,7 @@ pub struct Rigid {
 
 /// The guideway: what carries the vehicle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Guideway {
     /// One span or two equal continuous spans, by their analytic modes (ANL-92/19 §2).
     Beam(Beam),

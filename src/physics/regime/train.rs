@@ -16,10 +16,11 @@
 use super::analysis::{Analysis, check_speed};
 use super::outcome::SteadyState;
 use super::peaks::{ModalSeries, deflection_peaks, free_propagator};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::physics::System;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
 use crate::physics::response::{CabinRecord, History};
+use crate::physics::step_rule::{StepRule, within_limit};
 use crate::physics::vehicle::ForceTrain;
 
 /// The largest (fastest rate × Δt) of the train's steps.
@@ -118,33 +119,26 @@ fn time_grid(
     analysis: &Analysis,
 ) -> Result<(f64, usize)> {
     let unit = basis.unit_length_m();
-    let per_unit = match analysis.resolution.steps_per_unit {
-        Some(s) => s.max(1),
-        None => {
-            // The load's rates set the hold's error; the modes themselves are propagated
-            // exactly and need only be sampled finely enough for the peaks' interpolation.
-            let wn = basis.modes.last().map_or(0.0, |m| m.omega_rad_s);
-            let lambda_n = basis.modes.last().map_or(0.0, |m| m.shape.lambda());
-            let mut load_rate = lambda_n / basis.span_m * v;
-            if train.load_length_m > 0.0 {
-                load_rate = load_rate.max(v / train.load_length_m);
-            }
-            let rate_dt = analysis.resolution.max_omega_dt.min(TRAIN_RATE_DT);
-            let t_unit = unit / v;
-            let by_load = load_rate * t_unit / rate_dt;
-            let by_sampling = wn * t_unit / analysis.resolution.max_mode_omega_dt;
-            (by_load.max(by_sampling).ceil() as usize).max(MIN_STEPS_PER_UNIT)
-        }
-    };
+    // The load's rates set the hold's error; the modes themselves are propagated exactly and
+    // need only be sampled finely enough for the peaks' interpolation.
+    let wn = basis.modes.last().map_or(0.0, |m| m.omega_rad_s);
+    let lambda_n = basis.modes.last().map_or(0.0, |m| m.shape.lambda());
+    let mut load_rate = lambda_n / basis.span_m * v;
+    if train.load_length_m > 0.0 {
+        load_rate = load_rate.max(v / train.load_length_m);
+    }
+    let r = &analysis.resolution;
+    let per_unit = StepRule {
+        rates: &[
+            (load_rate, r.max_omega_dt.min(TRAIN_RATE_DT)),
+            (wn, r.max_mode_omega_dt),
+        ],
+        floor: MIN_STEPS_PER_UNIT,
+        multiple_of: 1,
+    }
+    .steps(unit / v, r.steps_per_unit);
     let steps = (per_unit as f64 * travel / unit).ceil() as usize;
     let limit = MAX_SAMPLES_PER_UNIT / (basis.len() + 1);
-    if steps > limit {
-        return Err(Error::TooManySteps {
-            steps,
-            limit,
-            fastest_rate_rad_s: per_unit as f64 * v / unit,
-            crossing_s: travel / v,
-        });
-    }
+    let steps = within_limit(steps, limit, per_unit as f64 * v / unit, travel / v)?;
     Ok((travel / v / steps as f64, steps))
 }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::TwoStage;
+use super::{TwoStage, spring_of_omega};
 use crate::error::{Result, require_in, require_positive};
 use crate::physics::guideway::Beam;
 
@@ -97,14 +97,13 @@ impl Dimensionless {
         let mp = total - ms;
         let wp = g.first_omega_rad_s() / self.frequency_ratio;
         let ws = self.suspension_frequency_ratio * wp;
-        let v = TwoStage {
-            primary_mass_kg: mp,
-            secondary_mass_kg: ms,
-            primary_stiffness_n_per_m: total * wp * wp,
-            primary_damping_ns_per_m: 2.0 * self.primary_damping_ratio * total * wp,
-            secondary_stiffness_n_per_m: ms * ws * ws,
-            secondary_damping_ns_per_m: 2.0 * self.secondary_damping_ratio * ms * ws,
-        };
+        // Eq. 31 from the circular frequencies the groups give.
+        let v = TwoStage::passive(
+            mp,
+            ms,
+            spring_of_omega(total, wp, self.primary_damping_ratio),
+            spring_of_omega(ms, ws, self.secondary_damping_ratio),
+        );
         v.validate()?;
         Ok((g, v))
     }

@@ -12,12 +12,12 @@
 //!
 //! The frequency forms follow the two-stage model frame by frame (Eq. 31), against each
 //! frame's share of the car: ω_p² = k_p / (m_f + m_c/F) per frame, and for the cabin's bounce
-//! on its F supports ω_s² = F k_s / m_c. One car with one frame at its centre and a point
+//! on its F supports ω_s² = F k_s / m_c (`MaglevTrain::ratios`). One car with one frame at its centre and a point
 //! magnet is then exactly the two-stage vehicle with m_p = m_f, m_s = m_c.
 
 use serde::{Deserialize, Serialize};
 
-use super::ForceTrain;
+use super::{ForceTrain, Levitation, SuspensionRatios, spring_ratios};
 use crate::error::{Result, invalid, require_positive};
 use crate::units::G_M_S2;
 
@@ -46,10 +46,8 @@ pub struct MaglevTrain {
     pub cabin_mass_kg: f64,
     /// I_c: the cabin's pitch inertia about its centre of mass, kg·m².
     pub cabin_pitch_inertia_kg_m2: f64,
-    /// k_p: one frame's primary (levitation) stiffness, N/m.
-    pub primary_stiffness_n_per_m: f64,
-    /// c_p: one frame's primary damping, N·s/m.
-    pub primary_damping_ns_per_m: f64,
+    /// Each frame's levitation stage (the report's k_p, c_p for a passive one).
+    pub levitation: Levitation,
     /// k_s: one secondary support's stiffness, N/m.
     pub secondary_stiffness_n_per_m: f64,
     /// c_s: one secondary support's damping, N·s/m.
@@ -71,6 +69,8 @@ pub struct CarDynamics {
     pub minv_c: Vec<f64>,
     /// Each support's lever arm e_i ahead of the cabin's centre, m.
     pub lever_m: Vec<f64>,
+    /// Each frame's stage about its operating point: its own k_y, c_y are in K and C.
+    pub stage: super::LinearStage,
 }
 
 impl MaglevTrain {
@@ -131,21 +131,18 @@ impl MaglevTrain {
         require_positive("frame_mass_kg", self.frame_mass_kg)?;
         require_positive("cabin_mass_kg", self.cabin_mass_kg)?;
         require_positive("cabin_pitch_inertia_kg_m2", self.cabin_pitch_inertia_kg_m2)?;
-        require_positive("primary_stiffness_N_per_m", self.primary_stiffness_n_per_m)?;
+        self.levitation.validate()?;
         require_positive(
             "secondary_stiffness_N_per_m",
             self.secondary_stiffness_n_per_m,
         )?;
-        for (k, v) in [
-            ("primary_damping_Ns_per_m", self.primary_damping_ns_per_m),
-            (
+        let cs = self.secondary_damping_ns_per_m;
+        if !(cs.is_finite() && cs >= 0.0) {
+            return Err(invalid(
                 "secondary_damping_Ns_per_m",
-                self.secondary_damping_ns_per_m,
-            ),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(k, v, "a finite number >= 0"));
-            }
+                cs,
+                "a finite number >= 0",
+            ));
         }
         Ok(())
     }
@@ -158,6 +155,29 @@ impl MaglevTrain {
     /// All frames of the train.
     pub fn frames(&self) -> usize {
         self.cars * self.frames_per_car()
+    }
+
+    /// The mass one frame's stage carries: the frame and its share of the cabin,
+    /// m_f + m_c/F, kg.
+    pub fn frame_share_kg(&self) -> f64 {
+        self.frame_mass_kg + self.cabin_mass_kg / self.frames_per_car() as f64
+    }
+
+    /// Eq. 31 frame by frame: the primary stage against m_f + m_c/F, each secondary support
+    /// against the cabin's share of it, m_c/F (ω_s² = F k_s/m_c for the cabin's bounce).
+    pub fn ratios(&self) -> SuspensionRatios {
+        let p = self.levitation.ratios(self.frame_share_kg());
+        let s = spring_ratios(
+            self.secondary_stiffness_n_per_m,
+            self.secondary_damping_ns_per_m,
+            self.cabin_mass_kg / self.frames_per_car() as f64,
+        );
+        SuspensionRatios {
+            primary_omega_rad_s: p.omega_rad_s,
+            secondary_omega_rad_s: s.omega_rad_s,
+            primary_damping_ratio: p.damping_ratio,
+            secondary_damping_ratio: s.damping_ratio,
+        }
     }
 
     /// The whole train's mass, kg.
@@ -247,19 +267,19 @@ impl MaglevTrain {
 
     /// One car's equations of motion (each car alike).
     ///
-    /// Frame f: m_f ÿ_f = −k_p (y_f + ū_f) − c_p (ẏ_f + ū̇_f) + k_s δ_f + c_s δ̇_f;
-    /// cabin: m_c ÿ_c = −Σ (k_s δ_i + c_s δ̇_i), I_c θ̈ = −Σ e_i (k_s δ_i + c_s δ̇_i),
-    /// with δ_i = y_c + e_i θ − y_f(i) the support's compression. The guideway terms
-    /// −k_p ū_f − c_p ū̇_f are the input; K and C below hold the rest.
+    /// Frame f: m_f ÿ_f = F_f + k_s δ_f + c_s δ̇_f, with the stage's force F_f = −(k_y y_f +
+    /// c_y ẏ_f) − (k_u ū_f + c_u ū̇_f) + h·z_f (`LinearStage`; −k_p (y_f + ū_f) − c_p (ẏ_f +
+    /// ū̇_f) for the report's spring); cabin: m_c ÿ_c = −Σ (k_s δ_i + c_s δ̇_i),
+    /// I_c θ̈ = −Σ e_i (k_s δ_i + c_s δ̇_i), with δ_i = y_c + e_i θ − y_f(i) the support's
+    /// compression. The stage's guideway terms and its states are the input; K and C below
+    /// hold the rest (the stage's own k_y, c_y on the frames' rows).
     pub fn car_dynamics(&self) -> CarDynamics {
         let f = self.frames_per_car();
         let pitch = self.has_pitch();
         let dofs = f + 1 + usize::from(pitch);
         let lever = self.lever_arms_m();
-        let (kp, cp) = (
-            self.primary_stiffness_n_per_m,
-            self.primary_damping_ns_per_m,
-        );
+        let stage = self.levitation.linear();
+        let (kp, cp) = (stage.frame_stiffness_n_per_m, stage.frame_damping_ns_per_m);
         let (ks, cs) = (
             self.secondary_stiffness_n_per_m,
             self.secondary_damping_ns_per_m,
@@ -299,6 +319,7 @@ impl MaglevTrain {
             minv_k: k,
             minv_c: c,
             lever_m: lever,
+            stage,
         }
     }
 
@@ -314,9 +335,15 @@ impl MaglevTrain {
     pub fn curve_quasi_static_m(&self, curvature_per_m: f64, speed_m_s: f64) -> Option<[f64; 2]> {
         let d = self.car_dynamics();
         let (n, nf) = (d.dofs, self.frames_per_car());
+        let stage = self.levitation.linear();
+        // A stage's internal states make the car a first-order system this particular
+        // solution does not cover.
+        if stage.states > 0 {
+            return None;
+        }
         let (kp, cp, mf) = (
-            self.primary_stiffness_n_per_m,
-            self.primary_damping_ns_per_m,
+            stage.guideway_stiffness_n_per_m,
+            stage.guideway_damping_ns_per_m,
             self.frame_mass_kg,
         );
         let (k, v) = (curvature_per_m, speed_m_s);
@@ -365,12 +392,14 @@ impl MaglevTrain {
     }
 
     /// An upper estimate of the fastest rate in one car alone, 1/s: Gershgorin's bound on
-    /// M⁻¹K's eigenvalues, square-rooted, plus the largest row sum of M⁻¹C.
+    /// M⁻¹K's eigenvalues, square-rooted, plus the largest row sum of M⁻¹C, or the stage's
+    /// own internal rate where that is faster.
     pub fn highest_rate(&self) -> f64 {
         let d = self.car_dynamics();
         let row = |m: &[f64], a: usize| (0..d.dofs).map(|b| m[a * d.dofs + b].abs()).sum::<f64>();
         (0..d.dofs)
             .map(|a| row(&d.minv_k, a).sqrt() + row(&d.minv_c, a))
             .fold(0.0, f64::max)
+            .max(self.levitation.linear().own_rate())
     }
 }

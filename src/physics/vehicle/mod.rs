@@ -11,10 +11,12 @@ use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 mod dimensionless;
+pub mod levitation;
 mod maglev_train;
 mod train;
 
 pub use dimensionless::Dimensionless;
+pub use levitation::{Levitation, LinearStage, MAX_STAGE_STATES, Maxwell, Passive, StageRatios};
 pub use maglev_train::{CarDynamics, MAX_CARS, MAX_FRAMES_PER_CAR, MaglevTrain};
 pub use train::{ForceTrain, MAX_TRAIN_LOADS};
 
@@ -49,18 +51,17 @@ pub struct SprungMass {
     pub damping_ns_per_m: f64,
 }
 
-/// The two-stage vehicle of Fig. 8: primary mass m_p (magnets, bogies) on k_p, c_p to the
-/// guideway; secondary mass m_s (cabin) on k_s, c_s above it.
+/// The two-stage vehicle of Fig. 8: primary mass m_p (magnets, bogies) on its levitation
+/// stage to the guideway (the report's k_p, c_p); secondary mass m_s (cabin) on k_s, c_s above
+/// it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TwoStage {
     /// m_p (magnets, levitation frames), kg.
     pub primary_mass_kg: f64,
     /// m_s (cabin), kg.
     pub secondary_mass_kg: f64,
-    /// k_p, N/m.
-    pub primary_stiffness_n_per_m: f64,
-    /// c_p, N·s/m.
-    pub primary_damping_ns_per_m: f64,
+    /// The primary stage between m_p and the guideway.
+    pub primary: Levitation,
     /// k_s, N/m.
     pub secondary_stiffness_n_per_m: f64,
     /// c_s, N·s/m.
@@ -81,6 +82,25 @@ pub struct SuspensionRatios {
 }
 
 impl TwoStage {
+    /// The report's vehicle: masses, a passive primary k_p, c_p and the secondary k_s, c_s.
+    pub fn passive(
+        primary_mass_kg: f64,
+        secondary_mass_kg: f64,
+        [kp, cp]: [f64; 2],
+        [ks, cs]: [f64; 2],
+    ) -> Self {
+        TwoStage {
+            primary_mass_kg,
+            secondary_mass_kg,
+            primary: Levitation::Passive(Passive {
+                stiffness_n_per_m: kp,
+                damping_ns_per_m: cp,
+            }),
+            secondary_stiffness_n_per_m: ks,
+            secondary_damping_ns_per_m: cs,
+        }
+    }
+
     /// Builds the vehicle from masses and the report's Eq. 31 frequencies and ratios.
     pub fn from_frequencies(
         primary_mass_kg: f64,
@@ -95,16 +115,17 @@ impl TwoStage {
         require_in("primary_damping_ratio", primary_damping_ratio, 0.0, 1.0)?;
         require_in("secondary_damping_ratio", secondary_damping_ratio, 0.0, 1.0)?;
         let total = primary_mass_kg + secondary_mass_kg;
-        let wp = 2.0 * std::f64::consts::PI * primary_frequency_hz;
-        let ws = 2.0 * std::f64::consts::PI * secondary_frequency_hz;
-        let v = TwoStage {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let v = TwoStage::passive(
             primary_mass_kg,
             secondary_mass_kg,
-            primary_stiffness_n_per_m: total * wp * wp,
-            primary_damping_ns_per_m: 2.0 * primary_damping_ratio * total * wp,
-            secondary_stiffness_n_per_m: secondary_mass_kg * ws * ws,
-            secondary_damping_ns_per_m: 2.0 * secondary_damping_ratio * secondary_mass_kg * ws,
-        };
+            spring_of_omega(total, two_pi * primary_frequency_hz, primary_damping_ratio),
+            spring_of_omega(
+                secondary_mass_kg,
+                two_pi * secondary_frequency_hz,
+                secondary_damping_ratio,
+            ),
+        );
         v.validate()?;
         Ok(v)
     }
@@ -113,12 +134,11 @@ impl TwoStage {
     pub fn validate(&self) -> Result<()> {
         require_positive("primary_mass_kg", self.primary_mass_kg)?;
         require_positive("secondary_mass_kg", self.secondary_mass_kg)?;
-        require_positive("primary_stiffness_N_per_m", self.primary_stiffness_n_per_m)?;
+        self.primary.validate()?;
         require_positive(
             "secondary_stiffness_N_per_m",
             self.secondary_stiffness_n_per_m,
         )?;
-        require_nonnegative("primary_damping_Ns_per_m", self.primary_damping_ns_per_m)?;
         require_nonnegative(
             "secondary_damping_Ns_per_m",
             self.secondary_damping_ns_per_m,
@@ -126,27 +146,55 @@ impl TwoStage {
         Ok(())
     }
 
+    /// The same vehicle as a train's one car on one central frame with a point magnet: m_p the
+    /// frame, m_s the cabin (no pitch, since its one support is at the centre), the primary the
+    /// frame's stage. The train's equations then are the two-stage vehicle's (Eqs. 18-21);
+    /// they carry a stage's internal states, which the point vehicle's crossing does not.
+    pub fn one_frame_car(&self) -> MaglevTrain {
+        MaglevTrain {
+            cars: 1,
+            car_length_m: 1.0,
+            frame_positions_m: vec![0.5],
+            secondary_positions_m: vec![0.5],
+            magnet_length_m: 0.0,
+            frame_mass_kg: self.primary_mass_kg,
+            cabin_mass_kg: self.secondary_mass_kg,
+            // No pitch: the inertia is never used.
+            cabin_pitch_inertia_kg_m2: 1.0,
+            levitation: self.primary.clone(),
+            secondary_stiffness_n_per_m: self.secondary_stiffness_n_per_m,
+            secondary_damping_ns_per_m: self.secondary_damping_ns_per_m,
+        }
+    }
+
     /// m_p + m_s.
     pub fn total_mass_kg(&self) -> f64 {
         self.primary_mass_kg + self.secondary_mass_kg
     }
 
-    /// Eq. 31.
+    /// Eq. 31: the primary stage against m_p + m_s, the secondary against m_s.
     pub fn ratios(&self) -> SuspensionRatios {
-        let total = self.total_mass_kg();
-        let wp = (self.primary_stiffness_n_per_m / total).sqrt();
-        let ws = (self.secondary_stiffness_n_per_m / self.secondary_mass_kg).sqrt();
+        let p = self.primary.ratios(self.total_mass_kg());
+        let s = spring_ratios(
+            self.secondary_stiffness_n_per_m,
+            self.secondary_damping_ns_per_m,
+            self.secondary_mass_kg,
+        );
         SuspensionRatios {
-            primary_omega_rad_s: wp,
-            secondary_omega_rad_s: ws,
-            primary_damping_ratio: self.primary_damping_ns_per_m / (2.0 * total * wp),
-            secondary_damping_ratio: self.secondary_damping_ns_per_m
-                / (2.0 * self.secondary_mass_kg * ws),
+            primary_omega_rad_s: p.omega_rad_s,
+            secondary_omega_rad_s: s.omega_rad_s,
+            primary_damping_ratio: p.damping_ratio,
+            secondary_damping_ratio: s.damping_ratio,
         }
     }
 }
 
 impl SprungMass {
+    /// Eq. 31's forms of its spring: ω = √(k/m), ζ = c/(2 m ω).
+    pub fn ratios(&self) -> StageRatios {
+        spring_ratios(self.stiffness_n_per_m, self.damping_ns_per_m, self.mass_kg)
+    }
+
     /// Checks every field against its range.
     pub fn validate(&self) -> Result<()> {
         require_positive("mass_kg", self.mass_kg)?;
@@ -170,6 +218,38 @@ impl MovingForce {
     }
 }
 
+/// Eq. 31's forms of a spring k and damper c carrying the mass m: ω = √(k/m), ζ = c/(2 m ω).
+pub fn spring_ratios(k: f64, c: f64, m: f64) -> StageRatios {
+    let omega_rad_s = (k / m).sqrt();
+    StageRatios {
+        omega_rad_s,
+        damping_ratio: c / (2.0 * m * omega_rad_s),
+    }
+}
+
+/// Eq. 31's spring and damper [k, c] = [m ω², 2 ζ m ω] of the circular frequency ω and the
+/// damping ratio ζ for the mass m (where ω is known: the report's groups, a frequency given in
+/// code).
+pub fn spring_of_omega(m: f64, omega_rad_s: f64, damping_ratio: f64) -> [f64; 2] {
+    [
+        m * omega_rad_s * omega_rad_s,
+        2.0 * damping_ratio * m * omega_rad_s,
+    ]
+}
+
+/// Eq. 31's stiffness of a spring that carries the mass m at `frequency_hz`: k = m (2πf)²,
+/// N/m: a problem file's frequency form (whose damping may then be a ratio to this k or be
+/// given, so `spring_damping` takes k, not f).
+pub fn spring_stiffness(m: f64, frequency_hz: f64) -> f64 {
+    m * (2.0 * std::f64::consts::PI * frequency_hz).powi(2)
+}
+
+/// Eq. 31's damping of a spring k that carries the mass m at the damping ratio ζ:
+/// c = 2 m ω ζ, ω = √(k/m), N·s/m.
+pub fn spring_damping(k: f64, m: f64, damping_ratio: f64) -> f64 {
+    2.0 * m * (k / m).sqrt() * damping_ratio
+}
+
 fn require_nonnegative(name: &str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
@@ -179,6 +259,7 @@ fn require_nonnegative(name: &str, v: f64) -> Result<()> {
 }
 
 /// A vehicle: what crosses the guideway.
+#[non_exhaustive]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Vehicle {
     /// A force, no suspension.
@@ -202,6 +283,34 @@ impl Vehicle {
             Vehicle::TwoStage(v) => v.validate(),
             Vehicle::ForceTrain(v) => v.validate(),
             Vehicle::MaglevTrain(v) => v.validate(),
+        }
+    }
+
+    /// Its levitation stage (the two-stage vehicle's primary, a train's frames'), if it has one.
+    pub fn levitation(&self) -> Option<&Levitation> {
+        match self {
+            Vehicle::TwoStage(t) => Some(&t.primary),
+            Vehicle::MaglevTrain(t) => Some(&t.levitation),
+            _ => None,
+        }
+    }
+
+    /// Eq. 31's frequencies and damping ratios of its two stages (the two-stage vehicle's,
+    /// a train's frame by frame), where it has two.
+    pub fn suspension_ratios(&self) -> Option<SuspensionRatios> {
+        match self {
+            Vehicle::TwoStage(t) => Some(t.ratios()),
+            Vehicle::MaglevTrain(t) => Some(t.ratios()),
+            _ => None,
+        }
+    }
+
+    /// The circular frequency ω of the stage that meets the guideway (the primary; the sprung
+    /// mass's own), rad/s, where it has a suspension: the Ω = ω_1/ω of Eq. 45's k.
+    pub fn primary_omega_rad_s(&self) -> Option<f64> {
+        match self {
+            Vehicle::SprungMass(s) => Some(s.ratios().omega_rad_s),
+            _ => Some(self.suspension_ratios()?.primary_omega_rad_s),
         }
     }
 
@@ -293,8 +402,14 @@ impl Vehicle {
                 // The force on the beam, Eq. 21, f = W + m_p ÿ_p + m_s ÿ_s, is by the sum of
                 // the two equations f = W − k_p (y_p + u) − c_p (ẏ_p + u̇): the primary
                 // suspension force. Using it avoids the mass coupling of the printed Eq. 40.
+                // The primary's own part (k_y, c_y) and the guideway's (k_u, c_u): the same k_p,
+                // c_p for the report's spring. A stage with internal states runs as a train's
+                // one-frame car instead (`regime`'s hallway).
+                let l = t.primary.linear();
+                debug_assert_eq!(l.states, 0, "a stage with states has no point state space");
                 let (mp, ms) = (t.primary_mass_kg, t.secondary_mass_kg);
-                let (kp, cp) = (t.primary_stiffness_n_per_m, t.primary_damping_ns_per_m);
+                let (kp, cp) = (l.frame_stiffness_n_per_m, l.frame_damping_ns_per_m);
+                let (ku, cu) = (l.guideway_stiffness_n_per_m, l.guideway_damping_ns_per_m);
                 let (ks, cs) = (t.secondary_stiffness_n_per_m, t.secondary_damping_ns_per_m);
                 ss.states = 4;
                 ss.kind = VehicleKind::TwoStage;
@@ -308,14 +423,16 @@ impl Vehicle {
                 ss.a[(3, 1)] = cs / ms;
                 ss.a[(3, 2)] = -ks / ms;
                 ss.a[(3, 3)] = -cs / ms;
-                ss.b_u[1] = -kp / mp;
-                ss.b_ud[1] = -cp / mp;
+                ss.b_u[1] = -ku / mp;
+                ss.b_ud[1] = -cu / mp;
                 ss.c[0] = -kp;
                 ss.c[1] = -cp;
-                ss.d_u = -kp;
-                ss.d_ud = -cp;
-                ss.highest_rate =
-                    ((kp + ks) / mp).sqrt() + (ks / ms).sqrt() + (cp + cs) / mp + cs / ms;
+                ss.d_u = -ku;
+                ss.d_ud = -cu;
+                ss.highest_rate = ((kp.abs() + ks) / mp).sqrt()
+                    + (ks / ms).sqrt()
+                    + (cp.abs() + cs) / mp
+                    + cs / ms;
             }
         }
         ss
@@ -323,6 +440,7 @@ impl Vehicle {
 }
 
 /// Which vehicle a state space came from; selects the outputs.
+#[non_exhaustive]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VehicleKind {
     /// A moving force.

@@ -5,7 +5,7 @@
 use crate::physics::crossing::Coupling;
 use crate::physics::excitation::{Irregularity, Profile, ProfileIntegral};
 use crate::physics::guideway::{ModalBasis, SpreadGrid};
-use crate::physics::vehicle::{CarDynamics, MaglevTrain};
+use crate::physics::vehicle::{CarDynamics, LinearStage, MAX_STAGE_STATES, MaglevTrain};
 
 use super::supports::Supports;
 
@@ -68,8 +68,8 @@ pub(super) struct Coupled<'a> {
     surface: Surface<'a>,
     /// Each frame's static load, N.
     weights_n: Vec<f64>,
-    kp: f64,
-    cp: f64,
+    /// Each frame's levitation stage about its operating point.
+    stage: LinearStage,
     frame_mass_kg: f64,
     coupled: bool,
     pub(super) unit_m: f64,
@@ -126,6 +126,23 @@ impl Shapes {
     }
 }
 
+/// The state's parts for m columns, component-major: the cars' y and ẏ, the stages' states z
+/// (frame by frame), every slot's q and q̇.
+pub(super) struct Parts<'x> {
+    y: &'x [f64],
+    yd: &'x [f64],
+    z: &'x [f64],
+    q: &'x [f64],
+    qd: &'x [f64],
+}
+
+/// The derivative's parts N writes: ÿ, ż and q̈.
+struct Rates<'x> {
+    dyd: &'x mut [f64],
+    dz: &'x mut [f64],
+    dqd: &'x mut [f64],
+}
+
 /// What the right-hand side also returns for recording: each frame's ū, ū̇ and force.
 #[derive(Default)]
 pub(super) struct FrameOutputs {
@@ -174,6 +191,7 @@ impl<'a> Coupled<'a> {
             Slots::Line(units) => (units, unit_m),
         };
         let car = train.car_dynamics();
+        let stage = car.stage;
         let d = car.dofs;
         let frames_per_car = train.frames_per_car();
         let frame_dofs = (0..train.cars * frames_per_car)
@@ -195,8 +213,7 @@ impl<'a> Coupled<'a> {
             corner_supports_m: Self::corner_supports(basis, matches!(surface, Surface::Spans(_))),
             surface,
             weights_n: train.static_frame_loads_n(),
-            kp: train.primary_stiffness_n_per_m,
-            cp: train.primary_damping_ns_per_m,
+            stage,
             frame_mass_kg: train.frame_mass_kg,
             coupled: coupling == Coupling::Coupled,
             unit_m,
@@ -234,13 +251,29 @@ impl<'a> Coupled<'a> {
     pub(super) fn ng(&self) -> usize {
         self.n * self.slots
     }
-    /// The full state's length.
+    /// The stages' internal states over every frame (`stage_states` a frame).
+    pub(super) fn nz(&self) -> usize {
+        self.frames() * self.stage.states
+    }
+    /// Each frame's stage about its operating point.
+    pub(super) fn stage(&self) -> &LinearStage {
+        &self.stage
+    }
+    /// The internal states of one frame's stage.
+    pub(super) fn stage_states(&self) -> usize {
+        self.stage.states
+    }
+    /// The vehicle's part of the state: [y, ẏ, z], the stages' states z after the cars'.
+    pub(super) fn nv(&self) -> usize {
+        2 * self.nd() + self.nz()
+    }
+    /// The full state's length, [y, ẏ, z, q, q̇].
     pub(super) fn dim(&self) -> usize {
-        2 * self.nd() + 2 * self.ng()
+        self.nv() + 2 * self.ng()
     }
     /// The entry state's length: the vehicle and slots 1..m−1.
     pub(super) fn entry_dim(&self) -> usize {
-        2 * self.nd() + 2 * self.n * (self.slots - 1)
+        self.nv() + 2 * self.n * (self.slots - 1)
     }
     /// The vehicle dof of frame f.
     pub(super) fn frame_dof(&self, f: usize) -> usize {
@@ -536,14 +569,14 @@ impl<'a> Coupled<'a> {
 
     /// N(x), the part of ẋ = L x + N(x) that the modes' exact propagation L leaves, with the
     /// shapes of the instant, for `forcing.len()` columns at once, stored component-major
-    /// (component i of column c at `i·m + c`): the cars' own motion and what the magnets put
-    /// on the cars and the modes. A column's static loads are scaled by its forcing (1: the
-    /// particular column; 0: a homogeneous one). Its vehicle half is the whole of ẏ and ÿ.
-    /// `rec` records column 0's frame outputs. Each column's arithmetic is the one-column
-    /// sum in the same order, so the columns run side by side on the vector units with the
-    /// one-column values (a sum here starts from its first term and there from +0, so a sum
-    /// that is zero may differ in its sign alone). `dx` must come zeroed: its q̇ part is left
-    /// as it is.
+    /// (component i of column c at `i·m + c`): the cars' own motion, the stages' internal
+    /// states and what the magnets put on the cars and the modes. A column's static loads are
+    /// scaled by its forcing (1: the particular column; 0: a homogeneous one). Its vehicle
+    /// part is the whole of ẏ, ÿ and ż. `rec` records column 0's frame outputs. Each
+    /// column's arithmetic is the one-column sum in the same order, so the columns run side
+    /// by side on the vector units with the one-column values (a sum here starts from its
+    /// first term and there from +0, so a sum that is zero may differ in its sign alone).
+    /// `dx` must come zeroed: its q̇ part is left as it is.
     #[inline(always)]
     pub(super) fn rhs(
         &self,
@@ -558,21 +591,24 @@ impl<'a> Coupled<'a> {
         if m == 1 {
             return self.rhs_one(sh, x, forcing[0], dx, rec);
         }
-        let ([y, yd, q, qd], dyd, dqd) = self.split(x, dx, m);
-        self.car_terms(y, yd, dyd, m);
+        let (p, r) = self.split(x, dx, m);
+        self.car_terms(p.y, p.yd, r.dyd, m);
         work.resize(m);
-        let mut rec = rec;
+        let (ns, mut rec) = (self.stage.states, rec);
         for f in 0..self.frames() {
-            self.magnet(sh, f, (y, yd, q, qd), forcing, work);
+            self.magnet(sh, f, &p, forcing, work);
             let (dof, w) = (self.frame_dof(f), &*work);
-            for (a, input) in dyd[dof * m..][..m].iter_mut().zip(&w.input) {
+            for (a, input) in r.dyd[dof * m..][..m].iter_mut().zip(&w.input) {
                 *a += input / self.frame_mass_kg;
+            }
+            if ns > 0 {
+                self.stage_rates_columns(f, &p, &w.u, &w.ud, &*r.dyd, &mut *r.dz, m);
             }
             // Only the slots the magnet is on: elsewhere its ψ̄ is zero.
             let (j0, j1) = sh.on[f];
             let pm = &sh.mean[f * self.ng() + j0 * self.n..f * self.ng() + j1 * self.n];
             for (k, &p) in (j0 * self.n..j1 * self.n).zip(pm) {
-                for (d, force) in dqd[k * m..][..m].iter_mut().zip(&w.force) {
+                for (d, force) in r.dqd[k * m..][..m].iter_mut().zip(&w.force) {
                     *d += force * p;
                 }
             }
@@ -584,29 +620,25 @@ impl<'a> Coupled<'a> {
         }
     }
 
-    /// The state's parts [y, ẏ, q, q̇] for m columns, and the derivative's ÿ and q̈ parts
-    /// once its ẏ part is set (dy = ẏ) and its q̈ part cleared: q̇ and the modes' own
-    /// −2ζω q̇ − ω² q are L's. Its q̇ part is N's zero, never written: every derivative
-    /// `rhs` is given starts at zero (`Lawson4`'s stages, the recorded runs' own).
-    #[allow(clippy::type_complexity)]
+    /// The state's parts for m columns, and the derivative's parts ÿ, ż and q̈ once its ẏ part
+    /// is set (dy = ẏ) and its q̈ part cleared: q̇ and the modes' own −2ζω q̇ − ω² q are L's.
+    /// Its q̇ part is N's zero, never written: every derivative `rhs` is given starts at zero
+    /// (`Lawson4`'s stages, the recorded runs' own).
     #[inline(always)]
-    fn split<'x>(
-        &self,
-        x: &'x [f64],
-        dx: &'x mut [f64],
-        m: usize,
-    ) -> ([&'x [f64]; 4], &'x mut [f64], &'x mut [f64]) {
-        let (nd, ng) = (self.nd() * m, self.ng() * m);
+    fn split<'x>(&self, x: &'x [f64], dx: &'x mut [f64], m: usize) -> (Parts<'x>, Rates<'x>) {
+        let (nd, nz, ng) = (self.nd() * m, self.nz() * m, self.ng() * m);
         let (y, rest) = x.split_at(nd);
         let (yd, rest) = rest.split_at(nd);
+        let (z, rest) = rest.split_at(nz);
         let (q, qd) = rest.split_at(ng);
         let (dy, drest) = dx.split_at_mut(nd);
         let (dyd, drest) = drest.split_at_mut(nd);
+        let (dz, drest) = drest.split_at_mut(nz);
         let (dq, dqd) = drest.split_at_mut(ng);
         dy.copy_from_slice(yd);
         debug_assert!(dq.iter().all(|&d| d == 0.0), "N has no q̇ part");
         dqd.fill(0.0);
-        ([y, yd, q, qd], dyd, dqd)
+        (Parts { y, yd, z, q, qd }, Rates { dyd, dz, dqd })
     }
 
     /// `rhs` for one column (the recorded runs and the approach from rest), by the same
@@ -621,8 +653,8 @@ impl<'a> Coupled<'a> {
         dx: &mut [f64],
         rec: Option<&mut FrameOutputs>,
     ) {
-        let (ng, n) = (self.ng(), self.n);
-        let ([y, yd, q, qd], dyd, dqd) = self.split(x, dx, 1);
+        let (ng, n, ns) = (self.ng(), self.n, self.stage.states);
+        let (Parts { y, yd, z, q, qd }, Rates { dyd, dz, dqd }) = self.split(x, dx, 1);
         let d = self.car.dofs;
         for ((dyd, y), yd) in dyd
             .chunks_exact_mut(d)
@@ -648,10 +680,18 @@ impl<'a> Coupled<'a> {
                 ud += forcing * vr;
             }
             let dof = self.frame_dof(f);
-            let input = -self.kp * u - self.cp * ud;
-            let dynamic = input - self.kp * y[dof] - self.cp * yd[dof];
+            let mut input = self.stage.input(u, ud);
+            if ns > 0 {
+                input += self.stage.state_force(&z[f * ns..][..ns]);
+            }
+            let dynamic = self.stage.dynamic(input, y[dof], yd[dof]);
             let force = forcing * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
             dyd[dof] += input / self.frame_mass_kg;
+            if ns > 0 {
+                let inputs = [y[dof], yd[dof], u, ud, dyd[dof]];
+                let zf = &z[f * ns..][..ns];
+                self.stage.state_rates(zf, inputs, &mut dz[f * ns..][..ns]);
+            }
             for (dst, &p) in dqd[j0 * n..j1 * n].iter_mut().zip(pm) {
                 *dst += force * p;
             }
@@ -659,6 +699,40 @@ impl<'a> Coupled<'a> {
                 r.u[f] = u;
                 r.ud[f] = ud;
                 r.force[f] = forcing * self.weights_n[f] + dynamic;
+            }
+        }
+    }
+
+    /// Frame f's stage states' rates ż = A z + B [y, ẏ, ū, ū̇, ÿ] in every column, with the
+    /// frame's ū, ū̇ and its whole ÿ (m columns component-major; z of frame f, state i at
+    /// (f·s + i)·m).
+    #[allow(clippy::too_many_arguments)]
+    fn stage_rates_columns(
+        &self,
+        f: usize,
+        p: &Parts<'_>,
+        u: &[f64],
+        ud: &[f64],
+        dyd: &[f64],
+        dz: &mut [f64],
+        m: usize,
+    ) {
+        let (ns, dof) = (self.stage.states, self.frame_dof(f));
+        let (mut zc, mut dzc) = ([0.0; MAX_STAGE_STATES], [0.0; MAX_STAGE_STATES]);
+        for c in 0..m {
+            for i in 0..ns {
+                zc[i] = p.z[(f * ns + i) * m + c];
+            }
+            let inputs = [
+                p.y[dof * m + c],
+                p.yd[dof * m + c],
+                u[c],
+                ud[c],
+                dyd[dof * m + c],
+            ];
+            self.stage.state_rates(&zc[..ns], inputs, &mut dzc[..ns]);
+            for i in 0..ns {
+                dz[(f * ns + i) * m + c] = dzc[i];
             }
         }
     }
@@ -693,19 +767,12 @@ impl<'a> Coupled<'a> {
     }
 
     /// Frame f's magnet in every column: what it meets of the guideway, ū = Σ ψ̄ q and
-    /// ū̇ = Σ ψ̄ q̇ + v Σ ψ̄' q over the slots it is on, the suspension's input −k_p ū − c_p ū̇
+    /// ū̇ = Σ ψ̄ q̇ + v Σ ψ̄' q over the slots it is on, the stage's input −k_u ū − c_u ū̇ + h·z
     /// to the frame, and the force it puts on the guideway (the static load scaled by the
-    /// column's forcing, with the suspension's dynamic force when coupled), into `w`.
+    /// column's forcing, with the stage's dynamic force when coupled), into `w`.
     #[inline(always)]
-    fn magnet(
-        &self,
-        sh: ShapesRef<'_>,
-        f: usize,
-        (y, yd, q, qd): (&[f64], &[f64], &[f64], &[f64]),
-        forcing: &[f64],
-        w: &mut Work,
-    ) {
-        let (n, ng, m) = (self.n, self.ng(), forcing.len());
+    fn magnet(&self, sh: ShapesRef<'_>, f: usize, p: &Parts<'_>, forcing: &[f64], w: &mut Work) {
+        let (Parts { y, yd, q, qd, .. }, n, ng, m) = (p, self.n, self.ng(), forcing.len());
         let (j0, j1) = sh.on[f];
         let (pm, pr) = (
             &sh.mean[f * ng + j0 * n..f * ng + j1 * n],
@@ -745,9 +812,17 @@ impl<'a> Coupled<'a> {
         }
         let dof = self.frame_dof(f);
         let (ys, yds) = (&y[dof * m..][..m], &yd[dof * m..][..m]);
+        let ns = self.stage.states;
         for c in 0..m {
-            let input = -self.kp * w.u[c] - self.cp * w.ud[c];
-            let dynamic = input - self.kp * ys[c] - self.cp * yds[c];
+            let mut input = self.stage.input(w.u[c], w.ud[c]);
+            if ns > 0 {
+                let mut zc = [0.0; MAX_STAGE_STATES];
+                for (i, z) in zc[..ns].iter_mut().enumerate() {
+                    *z = p.z[(f * ns + i) * m + c];
+                }
+                input += self.stage.state_force(&zc[..ns]);
+            }
+            let dynamic = self.stage.dynamic(input, ys[c], yds[c]);
             w.input[c] = input;
             w.dynamic[c] = dynamic;
             w.force[c] = forcing[c] * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
@@ -772,11 +847,10 @@ impl<'a> Coupled<'a> {
             Surface::Line { omega_rad_m, .. } => load = load.max(omega_rad_m * self.v),
             Surface::Along(p) => load = load.max(p.max_wavenumber_rad_per_m() * self.v),
         }
-        // Coupled, the suspension stiffens and damps the modes by k_p G and c_p G, G = Σ_f
+        // Coupled, the stage stiffens and damps the modes by k_u G and c_u G, G = Σ_f
         // ψ̄_f ψ̄_fᵀ over every slot's modes; its largest eigenvalue is at most its trace.
         let coupling = if self.coupled {
-            let g = self.coupling_trace();
-            (self.kp * g).sqrt() + self.cp * g
+            self.stage.coupling_rate(self.coupling_trace())
         } else {
             0.0
         };

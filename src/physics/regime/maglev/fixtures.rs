@@ -3,7 +3,7 @@
 use super::coupled::{Coupled, Slots, Surface};
 use crate::physics::crossing::Coupling;
 use crate::physics::guideway::{Beam, Guideway, Layout, ModalBasis, SpanChain};
-use crate::physics::vehicle::MaglevTrain;
+use crate::physics::vehicle::{Levitation, MaglevTrain, Passive};
 
 /// The TR06 train: two cars on four frames, magnets of 6.192 m.
 pub(super) fn train() -> MaglevTrain {
@@ -20,8 +20,10 @@ pub(super) fn train() -> MaglevTrain {
         frame_mass_kg: mf,
         cabin_mass_kg: mc,
         cabin_pitch_inertia_kg_m2: 1.6e6,
-        primary_stiffness_n_per_m: share * wp * wp,
-        primary_damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        levitation: Levitation::Passive(Passive {
+            stiffness_n_per_m: share * wp * wp,
+            damping_ns_per_m: 2.0 * 0.4 * share * wp,
+        }),
         secondary_stiffness_n_per_m: 3.0e5,
         secondary_damping_ns_per_m: 2.0e4,
     }

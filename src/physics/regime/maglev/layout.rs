@@ -52,7 +52,7 @@ pub(super) fn slot_series(
 /// Where entry component j sits in the full state: the vehicle first, then slots 1..m−1's q,
 /// then their q̇ (slot 0 enters at rest).
 pub(super) fn embed_index(cp: &Coupled<'_>, j: usize) -> usize {
-    let (v, g) = (2 * cp.nd(), cp.n * (cp.slots - 1));
+    let (v, g) = (cp.nv(), cp.n * (cp.slots - 1));
     if j < v {
         j
     } else if j < v + g {
@@ -64,7 +64,7 @@ pub(super) fn embed_index(cp: &Coupled<'_>, j: usize) -> usize {
 
 /// The exit state as the next entry: the vehicle, and slots 0..m−2 become 1..m−1.
 pub(super) fn shift(cp: &Coupled<'_>, x: &[f64]) -> Vec<f64> {
-    let (v, g) = (2 * cp.nd(), cp.n * (cp.slots - 1));
+    let (v, g) = (cp.nv(), cp.n * (cp.slots - 1));
     let mut e = Vec::with_capacity(cp.entry_dim());
     e.extend_from_slice(&x[..v]);
     e.extend_from_slice(&x[v..v + g]);

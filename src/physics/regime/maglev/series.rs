@@ -58,7 +58,7 @@ pub(super) fn record_run(
     steps: usize,
     per_unit: usize,
 ) -> Run {
-    let (d, nd, ng, nf) = (cp.dim(), cp.nd(), cp.ng(), cp.frames());
+    let (d, nd, ng, nf, nv) = (cp.dim(), cp.nd(), cp.ng(), cp.frames(), cp.nv());
     let samples = steps + 1;
     let mut p = Run {
         vehicle: Vec::with_capacity(samples * 2 * nd),
@@ -106,7 +106,7 @@ pub(super) fn record_run(
             p.joint.push((rdx[nd..2 * nd].to_vec(), right));
         }
         p.vehicle.extend_from_slice(&x[..2 * nd]);
-        p.q.extend_from_slice(&x[2 * nd..2 * nd + ng]);
+        p.q.extend_from_slice(&x[nv..nv + ng]);
         if k < steps {
             corners_in_step(cp, &mut corner, x, (k, dt), &mut p.corners);
             let rec = from_step.then_some(&mut out);

@@ -68,8 +68,9 @@ pub(in crate::physics::regime) fn maglev_spectral_case(
 /// The train's stationary spectra over `roughness` at `speed_m_s` on rigid ground, in closed
 /// form at the Ω quadrature `nodes`: the cars ride apart (nothing couples them there), each
 /// frame f meets the line's mean over its magnet, r_f = e^{−iΩ(o_f + a/2)} sin(Ωa/2)/(Ωa/2) for
-/// e^{iΩvt} (o_f its front's offset), and one car's (K − ω²M + iωC) Y = −(k_p + iωc_p) r on the
-/// frames' rows is solved at ω = Ωv (the car of `MaglevTrain::car_dynamics`). The spectra are
+/// e^{iΩvt} (o_f its front's offset), and one car's (K − ω²M + iωC) Y = −K_u(iω) r on the
+/// frames' rows (the stage's dynamic stiffness, k_p + iωc_p for the report's spring) is
+/// solved at ω = Ωv (the car of `MaglevTrain::car_dynamics`). The spectra are
 /// those of the cabin point (nose, centre or tail) of the largest r.m.s. acceleration, with
 /// the frame nearest it; the weight is static there, so there is no periodic part.
 fn maglev_rigid_spectral(
@@ -96,20 +97,30 @@ fn maglev_rigid_spectral(
     let mut out = vec![CabinSpectra::default(); points.len()];
     for &(omega, weight) in nodes {
         let w = omega * speed_m_s;
-        let m = DMatrix::from_fn(dofs, dofs, |i, j| {
+        // The stage's dynamic stiffnesses at iω: its own k_y + iω c_y are in the car's K and
+        // C, and what its internal states add goes on the frames' diagonal.
+        let [ky, ku] = d.stage.dynamic_stiffness(Complex::new(0.0, w));
+        let states = d.stage.states > 0;
+        let own = ky
+            - Complex::new(
+                d.stage.frame_stiffness_n_per_m,
+                w * d.stage.frame_damping_ns_per_m,
+            );
+        let mut m = DMatrix::from_fn(dofs, dofs, |i, j| {
             let diag = if i == j { -w * w } else { 0.0 };
             Complex::new(diag + d.minv_k[i * dofs + j], w * d.minv_c[i * dofs + j])
         });
+        if states {
+            for i in 0..nf {
+                m[(i, i)] += own / train.frame_mass_kg;
+            }
+        }
         let x = 0.5 * omega * a;
         let sinc = if x == 0.0 { 1.0 } else { x.sin() / x };
         let r = |f: usize| Complex::from_polar(sinc, -omega * (offsets[f] + 0.5 * a));
-        let suspension = Complex::new(
-            train.primary_stiffness_n_per_m,
-            w * train.primary_damping_ns_per_m,
-        );
         let rhs = DVector::from_fn(dofs, |i, _| {
             if i < nf {
-                -suspension * r(i) / train.frame_mass_kg
+                -ku * r(i) / train.frame_mass_kg
             } else {
                 Complex::new(0.0, 0.0)
             }

@@ -321,19 +321,23 @@ fn entry_from_rest(cp: &Coupled<'_>, rk: &mut Lawson4, dt: f64, steps: usize) ->
     entry
 }
 
-/// Each entry component's scale: vehicle displacements y_m, velocities y_m ω_1; a mode's q
-/// y_m/ψ_max (y_m √M_n) and q̇ that times ω_1 (y_m the reference deflection, ω_1 the first
-/// mode's circular frequency).
+/// Each entry component's scale: vehicle displacements y_m, velocities y_m ω_1; a stage's
+/// internal state its size when the frame moves by y_m at ω_1 (`LinearStage::state_scales`);
+/// a mode's q y_m/ψ_max (y_m √M_n) and q̇ that times ω_1 (y_m the reference deflection, ω_1
+/// the first mode's circular frequency).
 fn entry_scales(cp: &Coupled<'_>, system: &System) -> Vec<f64> {
     let (ym, w1) = reference_scales(system);
-    let (nd, v, g) = (cp.nd(), 2 * cp.nd(), cp.n * (cp.slots - 1));
+    let (nd, v, g) = (cp.nd(), cp.nv(), cp.n * (cp.slots - 1));
+    let (ns, states) = (cp.stage_states(), cp.stage().state_scales(ym, w1));
     let mode_scale = |k: usize| ym / cp.basis.modes[k].amplitude;
     (0..cp.entry_dim())
         .map(|j| {
             if j < nd {
                 ym
-            } else if j < v {
+            } else if j < 2 * nd {
                 ym * w1
+            } else if j < v {
+                states[(j - 2 * nd) % ns]
             } else if j < v + g {
                 mode_scale((j - v) % cp.n)
             } else {
@@ -354,7 +358,7 @@ fn unit_history<'b>(
     dt: f64,
     steps: usize,
 ) -> ModalSeries<'b> {
-    let (n, v0) = (cp.n, 2 * cp.nd());
+    let (n, v0) = (cp.n, cp.nv());
     let mut q = Vec::with_capacity((cp.slots * steps + 1) * n);
     for j in 0..cp.slots {
         let last = if j + 1 == cp.slots { steps } else { steps - 1 };

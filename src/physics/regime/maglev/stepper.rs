@@ -6,10 +6,11 @@
 use std::cell::RefCell;
 
 use super::coupled::{Coupled, FrameOutputs, Shapes, ShapesRef, Work};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
 use crate::physics::regime::analysis::Analysis;
 use crate::physics::regime::peaks::free_propagator;
+use crate::physics::step_rule::{StepRule, within_limit};
 use crate::physics::vehicle::MaglevTrain;
 
 /// The fewest steps over one unit.
@@ -407,7 +408,7 @@ impl Lawson4 {
     /// half a step.
     #[inline(always)]
     fn carry(cp: &Coupled<'_>, half: &[[f64; 4]], x: &mut [f64], m: usize) {
-        let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
+        let (v0, ng, n) = (cp.nv() * m, cp.ng() * m, cp.n);
         if n == 0 {
             return;
         }
@@ -436,7 +437,7 @@ impl Lawson4 {
     /// rather than in place (no copy of `src` first; the same products, so the same bits).
     #[inline(always)]
     fn carry_into(cp: &Coupled<'_>, half: &[[f64; 4]], src: &[f64], dst: &mut [f64], m: usize) {
-        let (v0, ng, n) = (2 * cp.nd() * m, cp.ng() * m, cp.n);
+        let (v0, ng, n) = (cp.nv() * m, cp.ng() * m, cp.n);
         dst[..v0].copy_from_slice(&src[..v0]);
         if n == 0 {
             return;
@@ -627,19 +628,13 @@ pub(super) fn time_grid(
     let rate = cp
         .explicit_rate(train)
         .max(wn * r.max_omega_dt / r.max_mode_omega_dt);
-    let steps = match r.steps_per_unit {
-        Some(s) => s.max(1),
-        None => ((rate * t_unit / r.max_omega_dt).ceil() as usize).max(MIN_STEPS_PER_UNIT),
-    };
-    let limit = MAX_SAMPLES_PER_UNIT / (cp.ng() + 1);
-    if steps > limit {
-        return Err(Error::TooManySteps {
-            steps,
-            limit,
-            fastest_rate_rad_s: rate,
-            crossing_s: t_unit,
-        });
+    let steps = StepRule {
+        rates: &[(rate, r.max_omega_dt)],
+        floor: MIN_STEPS_PER_UNIT,
+        multiple_of: 1,
     }
+    .steps(t_unit, r.steps_per_unit);
+    let steps = within_limit(steps, MAX_SAMPLES_PER_UNIT / (cp.ng() + 1), rate, t_unit)?;
     Ok((t_unit / steps as f64, steps))
 }
 

@@ -1,12 +1,13 @@
 //! One car's own terms −M⁻¹(K y + C ẏ), support by support, as the train's right-hand side
 //! meets them (docs/model.md §12).
 
-use crate::physics::vehicle::{CarDynamics, MaglevTrain};
+use crate::physics::vehicle::{CarDynamics, LinearStage, MaglevTrain};
 
 /// One car's supports as the right-hand side meets them: each frame i hangs from the cabin
 /// on a secondary spring and damper at lever arm e_i (stroke δ_i = y_c + e_i θ − y_i) and
-/// meets the guideway through its primary suspension, so −M⁻¹(K y + C ẏ) is
-/// ÿ_i = (s_i − k_p y_i − c_p ẏ_i)/m_f, ÿ_c = −Σ s_i/m_c and θ̈ = −Σ e_i s_i/J for the support
+/// meets the guideway through its levitation stage, so −M⁻¹(K y + C ẏ) is
+/// ÿ_i = (s_i − k_y y_i − c_y ẏ_i)/m_f (the stage's own part, `LinearStage::restoring`),
+/// ÿ_c = −Σ s_i/m_c and θ̈ = −Σ e_i s_i/J for the support
 /// forces s_i = k_s δ_i + c_s δ̇_i: `MaglevTrain::car_dynamics`' K and C, support by support
 /// (about 70 flops a car of four supports, where the matrices' 22 to 24 nonzeros took 96).
 #[derive(Clone, Debug)]
@@ -18,9 +19,8 @@ pub(super) struct Supports {
     /// k_s, N/m, and c_s, N·s/m, of each support.
     ks: f64,
     cs: f64,
-    /// k_p, N/m, and c_p, N·s/m, of each frame's primary suspension.
-    kp: f64,
-    cp: f64,
+    /// Each frame's stage about its operating point (its own part k_y y + c_y ẏ).
+    stage: LinearStage,
     /// 1/m_f and 1/m_c, 1/kg, and 1/J, 1/(kg·m²).
     inv_frame_kg: f64,
     inv_cabin_kg: f64,
@@ -35,8 +35,7 @@ impl Supports {
             pitch: car.pitch,
             ks: train.secondary_stiffness_n_per_m,
             cs: train.secondary_damping_ns_per_m,
-            kp: train.primary_stiffness_n_per_m,
-            cp: train.primary_damping_ns_per_m,
+            stage: car.stage,
             inv_frame_kg: 1.0 / train.frame_mass_kg,
             inv_cabin_kg: 1.0 / train.cabin_mass_kg,
             inv_pitch_kg_m2: 1.0 / train.cabin_pitch_inertia_kg_m2,
@@ -93,7 +92,7 @@ impl Supports {
             (yc - yi, vc - vi)
         };
         let s = self.ks * d + self.cs * dd;
-        (s, (s - (self.kp * yi + self.cp * vi)) * self.inv_frame_kg)
+        (s, (s - self.stage.restoring(yi, vi)) * self.inv_frame_kg)
     }
 
     /// `accelerations` for m columns component-major (one car's rows, component a of column
