@@ -587,21 +587,39 @@ impl<'a> Coupled<'a> {
         work: &mut Work,
         rec: Option<&mut FrameOutputs>,
     ) {
-        let m = forcing.len();
-        if m == 1 {
-            return self.rhs_one(sh, x, forcing[0], dx, rec);
+        // A stage without states takes the paths compiled without them (STATES false), whose
+        // arithmetic is the passive spring's alone.
+        match (forcing.len(), self.stage.states > 0) {
+            (1, false) => self.rhs_one::<false>(sh, x, forcing[0], dx, rec),
+            (1, true) => self.rhs_one::<true>(sh, x, forcing[0], dx, rec),
+            (_, false) => self.rhs_columns::<false>(sh, x, forcing, dx, work, rec),
+            (_, true) => self.rhs_columns::<true>(sh, x, forcing, dx, work, rec),
         }
+    }
+
+    /// `rhs` for m > 1 columns; STATES: whether the stage has internal states.
+    #[inline(always)]
+    fn rhs_columns<const STATES: bool>(
+        &self,
+        sh: ShapesRef<'_>,
+        x: &[f64],
+        forcing: &[f64],
+        dx: &mut [f64],
+        work: &mut Work,
+        rec: Option<&mut FrameOutputs>,
+    ) {
+        let m = forcing.len();
         let (p, r) = self.split(x, dx, m);
         self.car_terms(p.y, p.yd, r.dyd, m);
         work.resize(m);
-        let (ns, mut rec) = (self.stage.states, rec);
+        let mut rec = rec;
         for f in 0..self.frames() {
-            self.magnet(sh, f, &p, forcing, work);
+            self.magnet::<STATES>(sh, f, &p, forcing, work);
             let (dof, w) = (self.frame_dof(f), &*work);
             for (a, input) in r.dyd[dof * m..][..m].iter_mut().zip(&w.input) {
                 *a += input / self.frame_mass_kg;
             }
-            if ns > 0 {
+            if STATES {
                 self.stage_rates_columns(f, &p, &w.u, &w.ud, &*r.dyd, &mut *r.dz, m);
             }
             // Only the slots the magnet is on: elsewhere its ψ̄ is zero.
@@ -645,7 +663,7 @@ impl<'a> Coupled<'a> {
     /// arithmetic in the same order, so bit for bit the same, without the columns' loops and
     /// slices, which cost more than the sums at m = 1.
     #[inline(always)]
-    fn rhs_one(
+    fn rhs_one<const STATES: bool>(
         &self,
         sh: ShapesRef<'_>,
         x: &[f64],
@@ -681,13 +699,16 @@ impl<'a> Coupled<'a> {
             }
             let dof = self.frame_dof(f);
             let mut input = self.stage.input(u, ud);
-            if ns > 0 {
-                input += self.stage.state_force(&z[f * ns..][..ns]);
+            if STATES {
+                // The states' force h·z state by state, as the columns' path adds it.
+                for (h, z) in self.stage.h[..ns].iter().zip(&z[f * ns..][..ns]) {
+                    input += h * z;
+                }
             }
             let dynamic = self.stage.dynamic(input, y[dof], yd[dof]);
             let force = forcing * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
             dyd[dof] += input / self.frame_mass_kg;
-            if ns > 0 {
+            if STATES {
                 let inputs = [y[dof], yd[dof], u, ud, dyd[dof]];
                 let zf = &z[f * ns..][..ns];
                 self.stage.state_rates(zf, inputs, &mut dz[f * ns..][..ns]);
@@ -771,7 +792,14 @@ impl<'a> Coupled<'a> {
     /// to the frame, and the force it puts on the guideway (the static load scaled by the
     /// column's forcing, with the stage's dynamic force when coupled), into `w`.
     #[inline(always)]
-    fn magnet(&self, sh: ShapesRef<'_>, f: usize, p: &Parts<'_>, forcing: &[f64], w: &mut Work) {
+    fn magnet<const STATES: bool>(
+        &self,
+        sh: ShapesRef<'_>,
+        f: usize,
+        p: &Parts<'_>,
+        forcing: &[f64],
+        w: &mut Work,
+    ) {
         let (Parts { y, yd, q, qd, .. }, n, ng, m) = (p, self.n, self.ng(), forcing.len());
         let (j0, j1) = sh.on[f];
         let (pm, pr) = (
@@ -812,20 +840,36 @@ impl<'a> Coupled<'a> {
         }
         let dof = self.frame_dof(f);
         let (ys, yds) = (&y[dof * m..][..m], &yd[dof * m..][..m]);
-        let ns = self.stage.states;
-        for c in 0..m {
-            let mut input = self.stage.input(w.u[c], w.ud[c]);
-            if ns > 0 {
-                let mut zc = [0.0; MAX_STAGE_STATES];
-                for (i, z) in zc[..ns].iter_mut().enumerate() {
-                    *z = p.z[(f * ns + i) * m + c];
-                }
-                input += self.stage.state_force(&zc[..ns]);
+        let (st, ns) = (&self.stage, self.stage.states);
+        if !STATES {
+            // One pass over the columns, the vector loop a stateless stage's sums need.
+            for c in 0..m {
+                let input = st.input(w.u[c], w.ud[c]);
+                let dynamic = st.dynamic(input, ys[c], yds[c]);
+                w.input[c] = input;
+                w.dynamic[c] = dynamic;
+                w.force[c] =
+                    forcing[c] * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
             }
-            let dynamic = self.stage.dynamic(input, ys[c], yds[c]);
-            w.input[c] = input;
+            return;
+        }
+        let force = |dynamic: f64, c: usize| {
+            forcing[c] * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 }
+        };
+        // The states' force h·z added state by state, as `rhs_one` adds it.
+        for c in 0..m {
+            w.input[c] = st.input(w.u[c], w.ud[c]);
+        }
+        for i in 0..ns {
+            let (h, z) = (st.h[i], &p.z[(f * ns + i) * m..][..m]);
+            for (input, z) in w.input.iter_mut().zip(z) {
+                *input += h * z;
+            }
+        }
+        for c in 0..m {
+            let dynamic = st.dynamic(w.input[c], ys[c], yds[c]);
             w.dynamic[c] = dynamic;
-            w.force[c] = forcing[c] * self.weights_n[f] + if self.coupled { dynamic } else { 0.0 };
+            w.force[c] = force(dynamic, c);
         }
     }
 
