@@ -84,19 +84,7 @@ fn rel(a: f64, b: f64) -> f64 {
 /// One car on one central frame with a point magnet, carrying the two-stage vehicle `t`: its
 /// primary mass on the frame, its secondary mass in the cabin.
 fn central_point_frame(t: &TwoStage) -> MaglevTrain {
-    MaglevTrain {
-        cars: 1,
-        car_length_m: 25.5,
-        frame_positions_m: vec![12.75],
-        secondary_positions_m: vec![12.75],
-        magnet_length_m: 0.0,
-        frame_mass_kg: t.primary_mass_kg,
-        cabin_mass_kg: t.secondary_mass_kg,
-        cabin_pitch_inertia_kg_m2: 1.6e6,
-        levitation: t.primary.clone(),
-        secondary_stiffness_n_per_m: t.secondary_stiffness_n_per_m,
-        secondary_damping_ns_per_m: t.secondary_damping_ns_per_m,
-    }
+    t.one_frame_car()
 }
 
 /// The peaks two runs are compared on: midspan, forces, cabin and frame accelerations, gap.

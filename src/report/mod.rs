@@ -5,6 +5,8 @@ pub mod analysis;
 pub mod chart;
 pub mod comfort;
 pub mod design;
+mod design_input;
+mod design_text;
 pub mod figures;
 pub mod guideway;
 pub mod html;

@@ -1,6 +1,7 @@
 //! The train and guideways the maglev wing's unit tests run on.
 
-use super::coupled::{Coupled, Slots, Surface};
+use super::coupled::Coupled;
+use super::shapes::{Slots, Surface};
 use crate::physics::crossing::Coupling;
 use crate::physics::guideway::{Beam, Guideway, Layout, ModalBasis, SpanChain};
 use crate::physics::vehicle::{Levitation, MaglevTrain, Passive};

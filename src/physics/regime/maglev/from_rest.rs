@@ -1,9 +1,9 @@
 //! A maglev train's run from rest and its line run: the train approaches on rigid ground in
 //! static equilibrium, and one column is stepped over the line's units (docs/model.md §12).
 
-use super::coupled::Slots;
 use super::layout::{coupled, on_line, slot_series};
 use super::series::{VehicleSeries, record_run, summarise};
+use super::shapes::Slots;
 use super::stepper::{Lawson4, time_grid};
 use crate::error::{Result, invalid};
 use crate::physics::System;

@@ -2,8 +2,9 @@
 //! state sits in the full state: shared by the steady state, the run from rest and the
 //! spectral regime.
 
-use super::coupled::{Coupled, Slots, Surface};
+use super::coupled::Coupled;
 use super::series::Run;
+use super::shapes::{Slots, Surface};
 use crate::physics::System;
 use crate::physics::excitation::ProfileIntegral;
 use crate::physics::guideway::ModalBasis;

@@ -40,6 +40,7 @@ mod fixtures;
 mod from_rest;
 mod layout;
 mod series;
+mod shapes;
 mod spectral;
 mod steady;
 mod stepper;

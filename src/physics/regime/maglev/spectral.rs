@@ -12,9 +12,10 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::coupled::{Coupled, Slots, Surface};
+use super::coupled::Coupled;
 use super::layout::{coupled, embed_index, shift};
 use super::series::{VehicleSeries, record_run};
+use super::shapes::{Slots, Surface};
 use super::steady::steady_with_points;
 use super::stepper::{Lawson4, time_grid};
 use crate::error::{Error, Result, invalid};

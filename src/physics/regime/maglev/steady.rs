@@ -4,9 +4,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::coupled::{Coupled, Slots};
+use super::coupled::Coupled;
 use super::layout::{coupled, embed_index, shift, slot_series};
 use super::series::{Run, VehicleSeries, record_run, summarise};
+use super::shapes::Slots;
 use super::stepper::{Lawson4, time_grid};
 use crate::error::Result;
 use crate::physics::System;

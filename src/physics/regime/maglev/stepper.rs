@@ -5,7 +5,8 @@
 
 use std::cell::RefCell;
 
-use super::coupled::{Coupled, FrameOutputs, Shapes, ShapesRef, Work};
+use super::coupled::{Coupled, FrameOutputs, Work};
+use super::shapes::{Shapes, ShapesRef};
 use crate::error::Result;
 use crate::physics::crossing::MAX_SAMPLES_PER_UNIT;
 use crate::physics::regime::analysis::Analysis;

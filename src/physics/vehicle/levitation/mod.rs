@@ -143,23 +143,32 @@ impl LinearStage {
             Complex::new(self.guideway_stiffness_n_per_m, 0.0) + s * self.guideway_damping_ns_per_m;
         if self.states > 0 {
             // z = (sI − A)⁻¹ B [y, s y, ū, s ū, s² y] and F gains h·z.
-            let n = self.states;
-            let m = nalgebra::DMatrix::from_fn(n, n, |i, j| {
-                let d = if i == j { s } else { Complex::new(0.0, 0.0) };
-                d - self.a[i][j]
-            });
-            let lu = m.lu();
-            let column = |f: &dyn Fn(&StageInputs) -> Complex<f64>| {
-                let rhs = nalgebra::DVector::from_fn(n, |i, _| f(&self.b[i]));
-                let z = lu
-                    .solve(&rhs)
-                    .unwrap_or_else(|| nalgebra::DVector::zeros(n));
-                (0..n).map(|i| z[i] * self.h[i]).sum::<Complex<f64>>()
+            let force = |z: Vec<Complex<f64>>| -> Complex<f64> {
+                (0..z.len()).map(|i| z[i] * self.h[i]).sum()
             };
-            ky -= column(&|b| b[0] + s * b[1] + s * s * b[4]);
-            ku -= column(&|b| b[2] + s * b[3]);
+            ky -= force(self.response(s, &|b| b[0] + s * b[1] + s * s * b[4]));
+            ku -= force(self.response(s, &|b| b[2] + s * b[3]));
         }
         [ky, ku]
+    }
+
+    /// The states' harmonic response z = (sI − A)⁻¹ r at the Laplace variable s to the input
+    /// whose i-th row is `row(B_i)` (zero where sI − A is singular).
+    fn response(
+        &self,
+        s: Complex<f64>,
+        row: &dyn Fn(&StageInputs) -> Complex<f64>,
+    ) -> Vec<Complex<f64>> {
+        let n = self.states;
+        let m = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            let d = if i == j { s } else { Complex::new(0.0, 0.0) };
+            d - self.a[i][j]
+        });
+        let rhs = nalgebra::DVector::from_fn(n, |i, _| row(&self.b[i]));
+        m.lu().solve(&rhs).map_or_else(
+            || vec![Complex::new(0.0, 0.0); n],
+            |z| z.iter().copied().collect(),
+        )
     }
 
     /// Each internal state's size when the frame moves by `y_m` at ω (with the guideway still;
@@ -172,25 +181,11 @@ impl LinearStage {
             return out;
         }
         let s = Complex::new(0.0, omega_rad_s);
-        let m = nalgebra::DMatrix::from_fn(n, n, |i, j| {
-            let d = if i == j { s } else { Complex::new(0.0, 0.0) };
-            d - self.a[i][j]
-        });
-        let lu = m.lu();
-        let response = |f: &dyn Fn(&StageInputs) -> Complex<f64>| {
-            let rhs = nalgebra::DVector::from_fn(n, |i, _| f(&self.b[i]));
-            lu.solve(&rhs)
-                .map(|z| (0..n).map(|i| z[i].norm() * y_m).collect::<Vec<_>>())
-                .unwrap_or_else(|| vec![0.0; n])
-        };
-        let frame = response(&|b| b[0] + s * b[1] - omega_rad_s * omega_rad_s * b[4]);
-        let guideway = response(&|b| b[2] + s * b[3]);
+        let frame = self.response(s, &|b| b[0] + s * b[1] - omega_rad_s * omega_rad_s * b[4]);
+        let guideway = self.response(s, &|b| b[2] + s * b[3]);
         for i in 0..n {
-            let size = if frame[i] > 0.0 {
-                frame[i]
-            } else {
-                guideway[i]
-            };
+            let (f, g) = (frame[i].norm() * y_m, guideway[i].norm() * y_m);
+            let size = if f > 0.0 { f } else { g };
             if size.is_finite() && size > 0.0 {
                 out[i] = size;
             }
